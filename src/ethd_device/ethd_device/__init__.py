@@ -1,0 +1,1 @@
+"""Five-bar device model: kinematics, dynamics, device constants."""

@@ -1,0 +1,1 @@
+"""Finger estimator: polygon centre / circle fit, Kalman extrapolation, node."""

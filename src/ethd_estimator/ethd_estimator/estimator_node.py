@@ -1,0 +1,18 @@
+"""Placeholder node of ethd_estimator."""
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+
+def main(args=None) -> None:
+    """Run the node until SIGINT."""
+    rclpy.init(args=args)
+    node = Node('ethd_estimator')
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

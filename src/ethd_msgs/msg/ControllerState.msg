@@ -1,0 +1,21 @@
+# State of the ETHD controller at each 1 kHz tick.
+
+std_msgs/Header header              # stamp: tick time; frame_id: "base"
+uint32 seq                          # tick counter
+string mode                         # "switch" or "smooth"
+uint8 status                        # one of:
+uint8 STATUS_OK=0                   # torques computed from fresh inputs
+uint8 STATUS_STALE=1                # an input is stale or missing: zero torque commanded
+uint8 STATUS_INVALID=2              # an input held NaN/inf: zero torque commanded
+string status_reason                # human-readable reason when status != OK
+float64 beta                        # smooth law's adaptive gain (eq 9); NaN in switch mode
+float64 switch_gain                 # switch law's S = exp(-alpha |F_e|) (eq 3); NaN in smooth mode
+float64 d_finger                    # m, d_f/e the law used (with R_f, or R_f,max in smooth mode)
+float64 d_ring                      # m, d_r/e the law used
+geometry_msgs/Vector3 delta_x       # m, compensatory tracking term (eq 4); zero in smooth mode
+geometry_msgs/Vector3 tracking_force    # N, base frame: F_t, operational-space image of the tracking torque
+geometry_msgs/Vector3 env_force     # N, base frame: F_e (eq 6 or 10)
+geometry_msgs/Point ring_position   # m, base frame, ring centre X_r/0 from the encoders
+geometry_msgs/Point finger_position # m, base frame, finger centre X_f/0 as estimated
+float64[] torque                    # N.m, joint torques commanded (after saturation)
+bool saturated                      # true when a torque limit clipped the command

@@ -1,0 +1,1 @@
+"""Ring driver: IR proximity sensor model, sim and serial backends, node."""

@@ -1,0 +1,1 @@
+"""Simulator of the device, the operator finger and the contact; headless runner."""

@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>ethd_sim</name>
+  <version>0.1.0</version>
+  <description>Simulator: device dynamics, motors and encoders, the operator finger, finger-ring contact; node; headless runner.</description>
+  <maintainer email="ethd-maintainers@example.org">ETHD maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>ethd_msgs</exec_depend>
+  <exec_depend>ethd_device</exec_depend>
+  <exec_depend>ethd_ring_driver</exec_depend>
+  <exec_depend>ethd_estimator</exec_depend>
+  <exec_depend>ethd_virtual_env</exec_depend>
+  <exec_depend>ethd_controller</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

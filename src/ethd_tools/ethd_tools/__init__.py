@@ -1,0 +1,1 @@
+"""ETHD tools: the ethd CLI, bags, offline analysis, plots, experiment runner."""

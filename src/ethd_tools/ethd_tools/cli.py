@@ -1,0 +1,6 @@
+"""The ethd command line."""
+
+
+def main() -> int:
+    """Entry point."""
+    return 0

@@ -1,0 +1,1 @@
+"""Virtual environment: 2-D scene, avatar distances and normals, node."""
