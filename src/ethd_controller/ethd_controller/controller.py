@@ -1,0 +1,221 @@
+"""
+The ETHD controller: one object running either the switch law or the smooth law.
+
+``Controller.step`` takes one tick's inputs (joint states, finger estimate, distances of the
+finger's and ring's centres to the scene, input ages) and returns the saturated joint torques
+and everything the laws computed. The mode can change between two ticks; derivative filters
+are re-seeded on a change so that the change itself adds no spike.
+
+Derivatives (the ``s`` terms): the tracking-error rate is eps_X-dot = V_f - J q-dot - dX-dot,
+with V_f the Kalman velocity of the finger, q-dot the joint velocity from the drive, and
+dX-dot a first-order filtered difference of eq (4)'s term; the distance rates are
+d_f-dot = -n . V_f (switch law) and d_r-dot = -n_r . J q-dot (smooth law).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+import math
+from typing import NamedTuple
+
+from ethd_controller import laws
+from ethd_device.device import CONTROL_RATE, RING_RADIUS, DeviceParams
+from ethd_device.errors import ConfigError, KinematicsError
+from ethd_device.five_bar import FiveBarGeometry, fk, jacobian
+
+MODES = ('switch', 'smooth')
+STATUS_OK, STATUS_STALE, STATUS_INVALID = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Gains and constants of both laws (paper defaults), SI units."""
+
+    mode: str = 'switch'
+    k_t: tuple[float, float] = (20.0, 15.0)     # N.m/rad
+    b_t: tuple[float, float] = (0.65, 0.3)      # N.m.s/rad
+    k_e: tuple[float, float] = (1000.0, 1000.0)  # N/m
+    b_e: tuple[float, float] = (10.0, 10.0)     # N.s/m
+    alpha: float = 100.0                        # 1/N, switch sharpness (eq 3)
+    ring_radius: float = RING_RADIUS            # m, R_r
+    finger_radius: float = 0.0075               # m, R_f used by the switch law
+    finger_radius_max: float = 0.011            # m, R_f,max of the smooth law
+    beta_floor: float = 0.01                    # eq (9)'s floor
+    torque_limit: float = DeviceParams().torque_limit  # N.m, each joint
+    dt: float = 1.0 / CONTROL_RATE              # s
+    dx_filter_hz: float = 50.0                  # Hz, cutoff of the dX-dot filter
+    stale_timeout: float = 0.02                 # s, max age of joint/contact/finger messages
+    measurement_timeout: float = 0.05           # s, max age of the last proximity measurement
+
+    def validated(self) -> ControllerParams:
+        """
+        Check every value; return self.
+
+        :raises ConfigError: naming the first bad value.
+        """
+        if self.mode not in MODES:
+            raise ConfigError(f"control_mode: must be one of {list(MODES)}, got '{self.mode}'")
+        for name in ('k_t', 'b_t', 'k_e', 'b_e'):
+            v = getattr(self, name)
+            if len(v) != 2 or not all(math.isfinite(x) and x >= 0 for x in v):
+                raise ConfigError(f'{name}: expected two finite numbers >= 0, got {v}')
+        positive = ('alpha', 'ring_radius', 'finger_radius', 'finger_radius_max', 'torque_limit',
+                    'dt', 'dx_filter_hz', 'stale_timeout', 'measurement_timeout')
+        for name in positive:
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConfigError(f'{name}: expected a finite number > 0, got {v!r}')
+        if not 0.0 < self.beta_floor <= 1.0:
+            raise ConfigError(f'beta_floor: expected 0 < value <= 1, got {self.beta_floor}')
+        if self.finger_radius >= self.ring_radius:
+            raise ConfigError('finger_radius: must be smaller than ring_radius')
+        if self.finger_radius_max > self.ring_radius:
+            raise ConfigError('finger_radius_max: must not exceed ring_radius')
+        return self
+
+
+class ControlInputs(NamedTuple):
+    """One tick's inputs."""
+
+    q: tuple[float, float]          # rad, joint angles (encoders)
+    dq: tuple[float, float]         # rad/s, joint velocities
+    finger: tuple[float, float]     # m, X_f/0 estimated
+    finger_vel: tuple[float, float]  # m/s
+    d_finger_center: float          # m, signed distance of the finger centre to the scene
+    n_finger: tuple[float, float]   # unit, into the object, for the finger
+    d_ring_center: float            # m, signed distance of the ring centre to the scene
+    n_ring: tuple[float, float]     # unit, into the object, for the ring
+    joint_age: float = 0.0          # s, age of the joint state
+    finger_age: float = 0.0         # s, age of the finger message
+    contact_age: float = 0.0        # s, age of the contact message
+    measurement_age: float = 0.0    # s, age of the last proximity measurement
+
+
+class ControlOutput(NamedTuple):
+    """One tick's outputs."""
+
+    torque: tuple[float, float]     # N.m, saturated
+    status: int
+    reason: str
+    mode: str
+    beta: float                     # NaN in switch mode
+    switch_gain: float              # NaN in smooth mode
+    d_finger: float                 # m, d_f/e used by the law
+    d_ring: float                   # m
+    delta_x: tuple[float, float]    # m
+    tracking_force: tuple[float, float]  # N, J^-T (gain * tau_t)
+    env_force: tuple[float, float]  # N
+    ring: tuple[float, float]       # m, X_r/0
+    finger: tuple[float, float]     # m, X_f/0
+    saturated: bool
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+class Controller:
+    """The switch / smooth controller with torque saturation and input checks."""
+
+    def __init__(self, params: ControllerParams | None = None,
+                 geometry: FiveBarGeometry | None = None) -> None:
+        """Create a controller; parameters are validated."""
+        self.params = (params or ControllerParams()).validated()
+        self.geometry = geometry or DeviceParams().geometry
+        self._dx_prev: tuple[float, float] | None = None
+        self._dx_dot = (0.0, 0.0)
+
+    @property
+    def mode(self) -> str:
+        """The running law."""
+        return self.params.mode
+
+    def set_params(self, **changes: object) -> None:
+        """
+        Change parameters atomically: all valid, or nothing changes.
+
+        :raises ConfigError: naming the bad value; the old parameters stay.
+        """
+        new = replace(self.params, **changes).validated()
+        if new.mode != self.params.mode:
+            self._dx_prev = None  # re-seed the dX-dot filter: no spike from the change
+        self.params = new
+
+    def _zero(self, status: int, reason: str, ring: tuple[float, float],
+              finger: tuple[float, float]) -> ControlOutput:
+        self._dx_prev = None
+        nan = math.nan
+        return ControlOutput((0.0, 0.0), status, reason, self.params.mode, nan, nan, nan, nan,
+                             (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), ring, finger, False)
+
+    def step(self, inp: ControlInputs) -> ControlOutput:
+        """Compute one tick's torques."""
+        p = self.params
+        nan2 = (math.nan, math.nan)
+        if not _finite(*inp.q, *inp.dq):
+            return self._zero(STATUS_INVALID, 'joint state holds NaN/inf', nan2, nan2)
+        try:
+            ring = fk(self.geometry, *inp.q)
+            jac = jacobian(self.geometry, inp.q[0], inp.q[1], ring)
+        except KinematicsError as exc:
+            return self._zero(STATUS_INVALID, str(exc), nan2, nan2)
+        stale = [name for name, age, lim in (
+            ('joint_states', inp.joint_age, p.stale_timeout),
+            ('finger', inp.finger_age, p.stale_timeout),
+            ('contact', inp.contact_age, p.stale_timeout),
+            ('proximity measurement', inp.measurement_age, p.measurement_timeout))
+            if not (age <= lim)]
+        if stale:
+            return self._zero(STATUS_STALE, 'stale or missing: ' + ', '.join(stale), ring,
+                              inp.finger)
+        if not _finite(*inp.finger, *inp.finger_vel, *inp.n_finger, *inp.n_ring):
+            return self._zero(STATUS_INVALID, 'finger estimate or normal holds NaN/inf', ring,
+                              inp.finger)
+        # NaN distances mean "no object": free space.
+        d_fc = inp.d_finger_center if math.isfinite(inp.d_finger_center) else math.inf
+        d_rc = inp.d_ring_center if math.isfinite(inp.d_ring_center) else math.inf
+        ring_vel = (jac[0] * inp.dq[0] + jac[1] * inp.dq[1],
+                    jac[2] * inp.dq[0] + jac[3] * inp.dq[1])
+        if p.mode == 'switch':
+            d_f = d_fc - p.finger_radius
+            d_r = d_rc - p.ring_radius
+            dx = laws.delta_x(d_f, p.ring_radius, p.finger_radius, inp.n_finger)
+            d_dot = -(inp.n_finger[0] * inp.finger_vel[0] + inp.n_finger[1] * inp.finger_vel[1])
+            fe = laws.env_force(p.k_e, p.b_e, d_f, d_dot, inp.n_finger)
+            gain = laws.switch_gain(p.alpha, fe)
+            beta, s_gain = math.nan, gain
+        else:
+            d_f = d_fc - p.finger_radius_max
+            d_r = d_rc - p.ring_radius
+            dx = (0.0, 0.0)
+            d_dot = -(inp.n_ring[0] * ring_vel[0] + inp.n_ring[1] * ring_vel[1])
+            fe = laws.env_force(p.k_e, p.b_e, d_r, d_dot, inp.n_ring)
+            gain = laws.beta(d_f, p.ring_radius, p.finger_radius_max, p.beta_floor)
+            beta, s_gain = gain, math.nan
+        dx_dot = self._filter_dx(dx)
+        e_x = laws.tracking_error(ring, inp.finger, dx)
+        e_x_dot = (inp.finger_vel[0] - ring_vel[0] - dx_dot[0],
+                   inp.finger_vel[1] - ring_vel[1] - dx_dot[1])
+        tau_t = laws.pd_torque(p.k_t, p.b_t, laws.solve2(jac, e_x), laws.solve2(jac, e_x_dot))
+        tau_t = (gain * tau_t[0], gain * tau_t[1])
+        tau_e = laws.transpose_mul(jac, fe)
+        raw = (tau_t[0] + tau_e[0], tau_t[1] + tau_e[1])
+        lim = p.torque_limit
+        tau = (min(max(raw[0], -lim), lim), min(max(raw[1], -lim), lim))
+        if not _finite(*tau):
+            return self._zero(STATUS_INVALID, 'torque computed NaN/inf', ring, inp.finger)
+        f_t = laws.transpose_solve(jac, tau_t)
+        return ControlOutput(tau, STATUS_OK, '', p.mode, beta, s_gain, d_f, d_r, dx, f_t, fe,
+                             ring, inp.finger, tau != raw)
+
+    def _filter_dx(self, dx: tuple[float, float]) -> tuple[float, float]:
+        p = self.params
+        if self._dx_prev is None:
+            self._dx_prev, self._dx_dot = dx, (0.0, 0.0)
+            return self._dx_dot
+        a = p.dt / (p.dt + 1.0 / (2.0 * math.pi * p.dx_filter_hz))
+        raw = ((dx[0] - self._dx_prev[0]) / p.dt, (dx[1] - self._dx_prev[1]) / p.dt)
+        self._dx_dot = (self._dx_dot[0] + a * (raw[0] - self._dx_dot[0]),
+                        self._dx_dot[1] + a * (raw[1] - self._dx_dot[1]))
+        self._dx_prev = dx
+        return self._dx_dot

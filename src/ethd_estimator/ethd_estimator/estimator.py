@@ -1,0 +1,129 @@
+"""
+The finger estimator: raw proximity counts -> finger centre (ring and base frames) at 1 kHz.
+
+Pipeline per scan: counts -> distances (calibration) -> contour points -> centre (polygon or
+circle fit) in the ring frame -> base frame by adding the ring centre X_r/0 (forward kinematics
+of the joint angles at the scan) -> Kalman update. Per control tick: Kalman predict and report.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ethd_device.device import CONTROL_RATE, RING_RADIUS
+from ethd_estimator.centre import CentreEstimate, circle_fit, contour_points, polygon_centre
+from ethd_estimator.kalman import FingerKalman
+from ethd_ring_driver.sensor_model import COUNT_MAX, CountModel
+
+METHODS = ('polygon', 'circle_fit')
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    """Settings of the estimator."""
+
+    method: str = 'polygon'         # 'polygon' (the paper) or 'circle_fit'
+    ring_radius: float = RING_RADIUS
+    dt: float = 1.0 / CONTROL_RATE  # s
+    accel_std: float = 10.0         # m/s^2, Kalman process noise
+    meas_std: float = 1.5e-4        # m, Kalman measurement noise
+    min_sensors: int = 5            # fewer usable sensors: scan rejected
+    calibration: CountModel = CountModel()
+
+    def __post_init__(self) -> None:
+        """Validate."""
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got '{self.method}'")
+        if self.min_sensors < 3:
+            raise ValueError('min_sensors must be >= 3')
+
+
+class Scan(NamedTuple):
+    """One proximity scan with the ring pose at its sampling time."""
+
+    counts: np.ndarray                    # raw counts per sensor
+    angles: np.ndarray                    # rad, sensor angles
+    ring_position: tuple[float, float]    # m, X_r/0 at the scan
+    stamp: float                          # s, sampling time
+
+
+class FingerEstimate(NamedTuple):
+    """Output of one control tick."""
+
+    valid: bool
+    ring_x: float      # m, finger centre in the ring frame (last scan)
+    ring_y: float
+    x: float           # m, finger centre in the base frame (extrapolated)
+    y: float
+    vx: float          # m/s
+    vy: float
+    radius: float      # m, NaN unless circle fit
+    age: float         # s, age of the last measurement
+    used: int          # sensors used by the last scan
+
+
+class FingerEstimator:
+    """Stateful estimator; feed scans with :meth:`add_scan`, query with :meth:`tick`."""
+
+    def __init__(self, config: EstimatorConfig | None = None) -> None:
+        """Create the estimator."""
+        self.config = config or EstimatorConfig()
+        c = self.config
+        self.kalman = FingerKalman(c.dt, c.accel_std, c.meas_std)
+        self._last: CentreEstimate = CentreEstimate(math.nan, math.nan, math.nan, 0)
+        self.rejected_scans = 0
+
+    def distances(self, counts: np.ndarray) -> np.ndarray:
+        """Calibrated distances (m) of raw counts; NaN for none, saturation distance if saturated."""
+        cal = self.config.calibration
+        d = np.array([cal.distance(float(c)) for c in counts])
+        d[np.asarray(counts) >= COUNT_MAX] = cal.saturation_distance
+        return d
+
+    def centre(self, counts: np.ndarray, angles: np.ndarray) -> CentreEstimate:
+        """Finger centre in the ring frame from one scan."""
+        pts = contour_points(np.asarray(angles, float), self.distances(counts),
+                             self.config.ring_radius)
+        if len(pts) < self.config.min_sensors:
+            return CentreEstimate(math.nan, math.nan, math.nan, len(pts))
+        if self.config.method == 'circle_fit':
+            return circle_fit(pts)
+        return polygon_centre(pts)
+
+    def add_scan(self, counts: np.ndarray, angles: np.ndarray,
+                 ring_position: tuple[float, float], stamp: float, now: float) -> bool:
+        """
+        Fuse one scan.
+
+        :param ring_position: ring centre X_r/0 at the scan, base frame, m.
+        :param stamp: time the scan was sampled, s.
+        :param now: current control time, s.
+        :return: False when the scan was rejected (too few usable sensors, NaN).
+        """
+        est = self.centre(counts, angles)
+        rx, ry = ring_position
+        bx, by = rx + est.x, ry + est.y
+        if not (math.isfinite(bx) and math.isfinite(by)):
+            self.rejected_scans += 1
+            return False
+        self._last = est
+        self.kalman.update(bx, by, stamp, now)
+        return True
+
+    def tick(self, now: float, scan: Scan | None = None) -> FingerEstimate:
+        """
+        Advance the filter one period, fuse ``scan`` if one arrived, report the estimate.
+
+        :param now: control time of this tick, s.
+        """
+        self.kalman.predict()
+        if scan is not None:
+            self.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp, now)
+        x, y, vx, vy = self.kalman.state()
+        last = self._last
+        return FingerEstimate(self.kalman.initialised, last.x, last.y, x, y, vx, vy,
+                              last.radius, self.kalman.age(now), last.used)

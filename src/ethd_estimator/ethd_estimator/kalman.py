@@ -1,0 +1,84 @@
+"""
+Kalman extrapolation of the 300 Hz finger measurements to the 1 kHz control loop.
+
+A constant-velocity model per axis (state x, y, vx, vy in the base frame) driven by white-noise
+acceleration (filterpy's discrete white-noise Q). ``predict`` runs every control tick;
+``update`` runs when a new proximity measurement arrives. The filter reports the age of the
+last measurement it used.
+"""
+
+from __future__ import annotations
+
+import math
+
+from filterpy.common import Q_discrete_white_noise
+from filterpy.kalman import KalmanFilter
+import numpy as np
+from scipy.linalg import block_diag
+
+
+class FingerKalman:
+    """Constant-velocity Kalman filter on the finger centre, base frame."""
+
+    def __init__(self, dt: float = 1e-3, accel_std: float = 10.0,
+                 meas_std: float = 1.5e-4) -> None:
+        """
+        Create the filter.
+
+        :param dt: control period, s.
+        :param accel_std: m/s^2, standard deviation of the finger's acceleration (process).
+        :param meas_std: m, standard deviation of one centre measurement.
+        """
+        if dt <= 0 or accel_std <= 0 or meas_std <= 0:
+            raise ValueError('dt, accel_std and meas_std must be > 0')
+        self.dt = dt
+        kf = KalmanFilter(dim_x=4, dim_z=2)
+        kf.F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], float)
+        kf.H = np.array([[1, 0, 0, 0], [0, 1, 0, 0]], float)
+        q1 = Q_discrete_white_noise(dim=2, dt=dt, var=accel_std ** 2)
+        q = block_diag(q1, q1)
+        kf.Q = q[[0, 2, 1, 3]][:, [0, 2, 1, 3]]  # reorder to (x, y, vx, vy)
+        kf.R = np.eye(2) * meas_std ** 2
+        self._kf = kf
+        self._meas_std = meas_std
+        self.initialised = False
+        self.last_measurement_time = -math.inf
+
+    def reset(self) -> None:
+        """Forget all measurements."""
+        self.initialised = False
+        self.last_measurement_time = -math.inf
+
+    def predict(self) -> None:
+        """Advance one control period."""
+        if self.initialised:
+            self._kf.predict()
+
+    def update(self, x: float, y: float, stamp: float, now: float) -> None:
+        """
+        Fuse a measurement taken at ``stamp`` (s) while the filter is at ``now`` (s).
+
+        A measurement older than the filter's time is applied as if current, then the filter
+        is advanced by nothing: the constant age (< one sensor period) is reported instead.
+        """
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return
+        if not self.initialised:
+            kf = self._kf
+            kf.x = np.array([x, y, 0.0, 0.0])
+            kf.P = np.diag([self._meas_std ** 2] * 2 + [0.1 ** 2] * 2)
+            self.initialised = True
+        else:
+            self._kf.update(np.array([x, y]))
+        self.last_measurement_time = stamp
+
+    def state(self) -> tuple[float, float, float, float]:
+        """(x, y, vx, vy), m and m/s; NaN before the first measurement."""
+        if not self.initialised:
+            return (math.nan,) * 4
+        s = self._kf.x
+        return (float(s[0]), float(s[1]), float(s[2]), float(s[3]))
+
+    def age(self, now: float) -> float:
+        """Age of the last measurement at time ``now``, s (inf if none)."""
+        return now - self.last_measurement_time

@@ -1,0 +1,159 @@
+"""
+The simulated world: five-bar device dynamics, motors and encoders, the operator's finger and
+the finger-ring contact.
+
+Simulated: rigid-body dynamics of the device (lumped model of ``ethd_device.device``) with
+viscous and Coulomb joint friction, motor torque saturation, 1,000-line quadrature encoders
+behind the transmission, the drive's velocity estimate (filtered encoder difference); the
+operator's finger as a mass-spring-damper that follows a scripted target and is pushed by the
+ring; the contact between the finger (a disc of the true radius) and the ring's inner surface
+as a unilateral spring-damper. Not simulated: the virtual wall acting on the finger directly
+(it acts only through the device), motor electrical dynamics, link flexibility, gravity
+(assumed compensated), sensor crosstalk. Integration: semi-implicit Euler with ``substeps``
+per control period.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+from ethd_device.device import CONTROL_RATE, RING_RADIUS, DeviceParams, mass_matrix
+from ethd_device.five_bar import fk, ik, jacobian
+from ethd_sim.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class FingerParams:
+    """The operator's finger: true geometry and the impedance of finger + hand."""
+
+    radius: float = 0.0075      # m, true finger radius (the controller never sees it)
+    mass: float = 0.05          # kg, effective mass of the fingertip/hand
+    stiffness: float = 300.0    # N/m, operator's grip on the target trajectory
+    damping: float = 6.0        # N.s/m
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """World constants."""
+
+    contact_stiffness: float = 4000.0  # N/m, finger pad against the ring
+    contact_damping: float = 4.0       # N.s/m
+    substeps: int = 5                  # integration steps per control period
+    velocity_filter_hz: float = 150.0  # Hz, drive's filter on the encoder difference
+    ring_radius: float = RING_RADIUS   # m, inner radius of the real ring
+    dt: float = 1.0 / CONTROL_RATE     # s, control period
+
+
+class SimOutput(NamedTuple):
+    """What the sim reports after a step."""
+
+    t: float                        # s
+    q_meas: tuple[float, float]     # rad, quantised encoder angles
+    dq_meas: tuple[float, float]    # rad/s, drive velocity estimate
+    effort: tuple[float, float]     # N.m, torque applied (after saturation)
+    ring: tuple[float, float]       # m, true ring centre
+    finger: tuple[float, float]     # m, true finger centre
+    finger_vel: tuple[float, float]  # m/s
+    contact_force: tuple[float, float]  # N, force of the ring on the finger
+    reference: tuple[float, float]  # m, operator's target
+
+
+class Physics:
+    """Integrates the device and the finger, one control period at a time."""
+
+    def __init__(self, device: DeviceParams, finger: FingerParams, physics: PhysicsParams,
+                 trajectory: Trajectory) -> None:
+        """Start at rest with the ring centred on the finger at the trajectory's start."""
+        self.dev, self.fp, self.pp, self.traj = device, finger, physics, trajectory
+        x0, y0, _, _ = trajectory.at(0.0)
+        self.q = list(ik(device.geometry, x0, y0))
+        self.dq = [0.0, 0.0]
+        self.xf = [x0, y0]
+        self.vf = [0.0, 0.0]
+        self.t = 0.0
+        res = device.encoder_resolution
+        self._q_meas_prev = tuple(round(q / res) * res for q in self.q)
+        self._dq_filt = [0.0, 0.0]
+        self._effort = (0.0, 0.0)
+        self._fc = (0.0, 0.0)
+
+    def _contact(self, rx: float, ry: float, vrx: float, vry: float) -> tuple[float, float]:
+        """Force of the ring on the finger."""
+        dx, dy = self.xf[0] - rx, self.xf[1] - ry
+        dist = math.hypot(dx, dy)
+        pen = dist + self.fp.radius - self.pp.ring_radius
+        if pen <= 0.0 or dist < 1e-12:
+            return 0.0, 0.0
+        ux, uy = dx / dist, dy / dist
+        pen_rate = (self.vf[0] - vrx) * ux + (self.vf[1] - vry) * uy
+        mag = self.pp.contact_stiffness * pen + self.pp.contact_damping * pen_rate
+        if mag <= 0.0:
+            return 0.0, 0.0
+        return -mag * ux, -mag * uy
+
+    def step(self, torque: tuple[float, float]) -> SimOutput:
+        """Apply ``torque`` (N.m, saturated here) for one control period."""
+        dev, fp, pp = self.dev, self.fp, self.pp
+        lim = dev.torque_limit
+        tau = (min(max(torque[0], -lim), lim) if math.isfinite(torque[0]) else 0.0,
+               min(max(torque[1], -lim), lim) if math.isfinite(torque[1]) else 0.0)
+        h = pp.dt / pp.substeps
+        geom = dev.geometry
+        q, dq, xf, vf = self.q, self.dq, self.xf, self.vf
+        fc = (0.0, 0.0)
+        for _ in range(pp.substeps):
+            rx, ry = fk(geom, q[0], q[1])
+            j = jacobian(geom, q[0], q[1], (rx, ry))
+            vrx, vry = j[0] * dq[0] + j[1] * dq[1], j[2] * dq[0] + j[3] * dq[1]
+            fc = self._contact(rx, ry, vrx, vry)
+            # reaction on the ring: -fc, to the joints through J^T
+            tc0 = -(j[0] * fc[0] + j[2] * fc[1])
+            tc1 = -(j[1] * fc[0] + j[3] * fc[1])
+            t0 = tau[0] + tc0 - dev.viscous * dq[0] - dev.coulomb * math.tanh(
+                dq[0] / dev.coulomb_velocity)
+            t1 = tau[1] + tc1 - dev.viscous * dq[1] - dev.coulomb * math.tanh(
+                dq[1] / dev.coulomb_velocity)
+            m = mass_matrix(dev, q[0], q[1], j)
+            det = m[0] * m[3] - m[1] * m[2]
+            a0 = (m[3] * t0 - m[1] * t1) / det
+            a1 = (-m[2] * t0 + m[0] * t1) / det
+            dq[0] += h * a0
+            dq[1] += h * a1
+            q[0] += h * dq[0]
+            q[1] += h * dq[1]
+            # the operator's finger
+            px, py, pvx, pvy = self.traj.at(self.t)
+            ax = (fp.stiffness * (px - xf[0]) + fp.damping * (pvx - vf[0]) + fc[0]) / fp.mass
+            ay = (fp.stiffness * (py - xf[1]) + fp.damping * (pvy - vf[1]) + fc[1]) / fp.mass
+            vf[0] += h * ax
+            vf[1] += h * ay
+            xf[0] += h * vf[0]
+            xf[1] += h * vf[1]
+            self.t += h
+        self.t = round(self.t / pp.dt) * pp.dt  # no drift of the float clock
+        self._effort = tau
+        self._fc = fc
+        return self.output()
+
+    def output(self) -> SimOutput:
+        """The sensors' view of the current state (encoders quantise, drive filters)."""
+        res = self.dev.encoder_resolution
+        qm = (round(self.q[0] / res) * res, round(self.q[1] / res) * res)
+        a = self.pp.dt / (self.pp.dt + 1.0 / (2.0 * math.pi * self.pp.velocity_filter_hz))
+        if self.t > 0:
+            for i in range(2):
+                raw = (qm[i] - self._q_meas_prev[i]) / self.pp.dt
+                self._dq_filt[i] += a * (raw - self._dq_filt[i])
+        self._q_meas_prev = qm
+        ring = fk(self.dev.geometry, *self.q)
+        ref = self.traj.at(self.t)
+        return SimOutput(self.t, qm, (self._dq_filt[0], self._dq_filt[1]), self._effort, ring,
+                         (self.xf[0], self.xf[1]), (self.vf[0], self.vf[1]), self._fc,
+                         (ref[0], ref[1]))
+
+    def finger_in_ring(self) -> tuple[float, float]:
+        """True finger centre in the ring frame, m (for the sensor model)."""
+        rx, ry = fk(self.dev.geometry, *self.q)
+        return self.xf[0] - rx, self.xf[1] - ry
