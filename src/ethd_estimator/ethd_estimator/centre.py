@@ -31,9 +31,7 @@ class CentreEstimate(NamedTuple):
 
 def contour_points(angles: np.ndarray, distances: np.ndarray,
                    ring_radius: float) -> np.ndarray:
-    """
-    Contour points (n x 2, ring frame, m) of the finite readings, in sensor order.
-    """
+    """Contour points (n x 2, ring frame, m) of the finite readings, in sensor order."""
     ok = np.isfinite(distances)
     r = ring_radius - distances[ok]
     a = angles[ok]
@@ -65,9 +63,7 @@ def polygon_centre(points: np.ndarray) -> CentreEstimate:
 
 
 def circle_fit(points: np.ndarray, iterations: int = 5) -> CentreEstimate:
-    """
-    Least-squares circle fit; needs at least 3 points, else NaN.
-    """
+    """Least-squares circle fit; needs at least 3 points, else NaN."""
     n = len(points)
     if n < 3:
         return CentreEstimate(np.nan, np.nan, np.nan, n)

@@ -78,7 +78,7 @@ class FingerEstimator:
         self.rejected_scans = 0
 
     def distances(self, counts: np.ndarray) -> np.ndarray:
-        """Calibrated distances (m) of raw counts; NaN for none, saturation distance if saturated."""
+        """Calibrated distances (m): NaN for no return, saturation distance if saturated."""
         cal = self.config.calibration
         d = np.array([cal.distance(float(c)) for c in counts])
         d[np.asarray(counts) >= COUNT_MAX] = cal.saturation_distance

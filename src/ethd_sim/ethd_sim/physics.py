@@ -1,6 +1,5 @@
 """
-The simulated world: five-bar device dynamics, motors and encoders, the operator's finger and
-the finger-ring contact.
+The simulated world: device, motors, encoders, the operator's finger, finger-ring contact.
 
 Simulated: rigid-body dynamics of the device (lumped model of ``ethd_device.device``) with
 viscous and Coulomb joint friction, motor torque saturation, 1,000-line quadrature encoders
