@@ -12,7 +12,7 @@ run: setup
 	@$(ENV) python -m ethd_tools.cli experiment --all --out $(OUT)
 
 test: setup
-	@$(ENV) ruff check . && python -m pytest -q src
+	@$(ENV) ruff check . && python -m pytest -q
 
 lint: setup
 	@$(ENV) ruff check .

@@ -48,6 +48,7 @@ class RunLog:
     angles: np.ndarray = field(default_factory=lambda: np.zeros(16))
     ring_radius: float = 0.012
     modes: list[str] = field(default_factory=list)
+    object_ids: list[tuple[str, str]] = field(default_factory=list)  # (finger's, ring's)
 
 
 def scan_due(k: int, control_rate: float, sensor_rate: float = SENSOR_RATE) -> bool:
@@ -76,6 +77,7 @@ def run(scn: Scenario) -> RunLog:
     fr_env = scn.controller.finger_radius
     out = phys.output()
     modes = []
+    oids = []
     for k in range(n):
         t = k * dt
         q, dq = out.q_meas, out.dq_meas
@@ -93,6 +95,7 @@ def run(scn: Scenario) -> RunLog:
             q, dq, (fe.x, fe.y), (fe.vx, fe.vy), cf.d_center, (cf.nx, cf.ny),
             cr.d_center, (cr.nx, cr.ny), 0.0, 0.0, 0.0, fe.age if fe.valid else math.inf))
         modes.append(co.mode)
+        oids.append((cf.object_id, cr.object_id))
         row = (t, q[0], q[1], dq[0], dq[1], out.effort[0], out.effort[1],
                co.torque[0], co.torque[1],
                fe.valid, fe.ring_x, fe.ring_y, fe.x, fe.y, fe.vx, fe.vy, fe.radius, fe.age,
@@ -108,5 +111,5 @@ def run(scn: Scenario) -> RunLog:
             cols[c][k] = v
         out = phys.step(co.torque)
     log = RunLog(scn, cols, np.array(scans_t), np.array(scans_c, dtype=np.uint16), angles,
-                 sensors.ring_radius, modes)
+                 sensors.ring_radius, modes, oids)
     return log

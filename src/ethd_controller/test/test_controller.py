@@ -1,0 +1,117 @@
+"""The controller object: both laws, saturation, safety, atomic parameter changes."""
+
+import math
+
+import pytest
+
+from ethd_controller.controller import (
+    STATUS_INVALID,
+    STATUS_OK,
+    STATUS_STALE,
+    ControlInputs,
+    Controller,
+    ControllerParams,
+)
+from ethd_device.device import WORKSPACE_CENTRE, DeviceParams
+from ethd_device.errors import ConfigError
+from ethd_device.five_bar import ik
+
+GEOM = DeviceParams().geometry
+Q = ik(GEOM, *WORKSPACE_CENTRE)
+WALL_X = 0.015
+
+
+def inputs(finger_x=0.0, ring_x=0.0, **kw):
+    q = ik(GEOM, ring_x, WORKSPACE_CENTRE[1])
+    base = dict(q=q, dq=(0.0, 0.0), finger=(finger_x, WORKSPACE_CENTRE[1]),
+                finger_vel=(0.0, 0.0), d_finger_center=WALL_X - finger_x, n_finger=(1.0, 0.0),
+                d_ring_center=WALL_X - ring_x, n_ring=(1.0, 0.0))
+    base.update(kw)
+    return ControlInputs(**base)
+
+
+def test_centred_far_from_wall_gives_zero_torque():
+    out = Controller().step(inputs(-0.03, -0.03))
+    assert out.status == STATUS_OK
+    assert out.torque == pytest.approx((0.0, 0.0), abs=1e-9)
+
+
+def test_tracking_pulls_ring_towards_finger():
+    out = Controller().step(inputs(-0.028, -0.03))
+    assert out.tracking_force[0] > 0.3  # ~K_x * 2 mm
+    assert out.env_force == (0.0, 0.0)
+
+
+def test_switch_law_renders_wall_and_turns_tracking_off():
+    c = Controller(ControllerParams(mode='switch'))
+    out = c.step(inputs(0.009, 0.0045))  # avatar periphery 1.5 mm into the wall
+    assert out.env_force[0] == pytest.approx(-1.5, rel=1e-6)
+    assert out.switch_gain == pytest.approx(math.exp(-150.0))
+    assert abs(out.tracking_force[0]) < 1e-6
+
+
+def test_smooth_law_beta_and_ring_avatar_force():
+    c = Controller(ControllerParams(mode='smooth'))
+    # finger avatar (R_f,max) 2 mm into the wall, ring avatar periphery 1 mm into it
+    out = c.step(inputs(0.006, 0.004))
+    assert out.beta == pytest.approx(0.01)
+    assert out.env_force[0] == pytest.approx(-1.0, rel=1e-6)
+
+
+def test_torque_saturates():
+    c = Controller(ControllerParams(torque_limit=0.5))
+    out = c.step(inputs(0.05, 0.0, d_finger_center=1.0, d_ring_center=1.0))
+    assert max(abs(t) for t in out.torque) == pytest.approx(0.5)
+    assert out.saturated
+
+
+@pytest.mark.parametrize('field,value', [
+    ('finger', (math.nan, 0.42)), ('finger_vel', (math.inf, 0.0)), ('q', (math.nan, 1.0)),
+    ('n_finger', (math.nan, 0.0)),
+])
+def test_nan_or_inf_input_gives_zero_torque(field, value):
+    out = Controller().step(inputs(0.01, 0.0, **{field: value}))
+    assert out.status == STATUS_INVALID
+    assert out.torque == (0.0, 0.0)
+
+
+@pytest.mark.parametrize('field', ['joint_age', 'finger_age', 'contact_age'])
+def test_stale_input_gives_zero_torque_then_recovers(field):
+    c = Controller()
+    out = c.step(inputs(0.01, 0.0, **{field: 0.5}))
+    assert out.status == STATUS_STALE and out.torque == (0.0, 0.0)
+    assert field.split('_')[0] in out.reason
+    out = c.step(inputs(0.01, 0.0))
+    assert out.status == STATUS_OK and out.torque != (0.0, 0.0)
+
+
+def test_missing_measurement_gives_zero_torque():
+    out = Controller().step(inputs(0.01, 0.0, measurement_age=math.inf))
+    assert out.status == STATUS_STALE and out.torque == (0.0, 0.0)
+
+
+def test_invalid_mode_rejected_old_mode_kept():
+    c = Controller(ControllerParams(mode='switch'))
+    with pytest.raises(ConfigError, match='control_mode'):
+        c.set_params(mode='bogus')
+    assert c.mode == 'switch'
+
+
+def test_invalid_change_is_atomic():
+    c = Controller()
+    with pytest.raises(ConfigError):
+        c.set_params(mode='smooth', alpha=-1.0)
+    assert c.mode == 'switch' and c.params.alpha == 100.0
+
+
+def test_mode_change_between_ticks_has_no_extra_jump():
+    # approaching the wall, both laws defined; the jump at the change equals the difference
+    # of the two laws at that state (the change itself adds no derivative spike)
+    c = Controller(ControllerParams(mode='switch'))
+    for k in range(20):
+        c.step(inputs(0.004 + 1e-5 * k, 0.0))
+    state = inputs(0.0042, 0.0)
+    c.set_params(mode='smooth')
+    after = c.step(state)
+    fresh = Controller(ControllerParams(mode='smooth')).step(state)
+    assert after.torque == pytest.approx(fresh.torque, abs=1e-9)

@@ -1,0 +1,79 @@
+"""Kinematics and dynamics of the five-bar against hand-derived facts."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ethd_device.device import WORKSPACE_CENTRE, DeviceParams, apparent_mass, mass_matrix
+from ethd_device.errors import KinematicsError
+from ethd_device.five_bar import FiveBarGeometry, cartesian_stiffness, fk, ik, jacobian
+
+GEOM = FiveBarGeometry()
+
+
+@pytest.mark.parametrize('x,y', [(0.0, 0.42), (0.03, 0.40), (-0.04, 0.45), (0.05, 0.38)])
+def test_ik_fk_round_trip(x, y):
+    q = ik(GEOM, x, y)
+    px, py = fk(GEOM, *q)
+    assert px == pytest.approx(x, abs=1e-12)
+    assert py == pytest.approx(y, abs=1e-12)
+
+
+def test_fk_hand_computed_symmetric_pose():
+    # q1 = pi - q2 by symmetry: elbows at (-a/2 + l1 cos q1, l1 sin q1), P on the y axis
+    q2 = math.radians(60.0)
+    q1 = math.pi - q2
+    x, y = fk(GEOM, q1, q2)
+    bx = 0.075 + 0.25 * math.cos(q2)
+    by = 0.25 * math.sin(q2)
+    assert x == pytest.approx(0.0, abs=1e-12)
+    assert y == pytest.approx(by + math.sqrt(0.30 ** 2 - bx ** 2), abs=1e-12)
+
+
+@pytest.mark.parametrize('x,y', [(0.0, 0.42), (0.04, 0.41), (-0.03, 0.44)])
+def test_jacobian_matches_finite_differences(x, y):
+    q1, q2 = ik(GEOM, x, y)
+    j = np.array(jacobian(GEOM, q1, q2)).reshape(2, 2)
+    h = 1e-7
+    num = np.zeros((2, 2))
+    for i in range(2):
+        dq = [0.0, 0.0]
+        dq[i] = h
+        p_plus = np.array(fk(GEOM, q1 + dq[0], q2 + dq[1]))
+        p_minus = np.array(fk(GEOM, q1 - dq[0], q2 - dq[1]))
+        num[:, i] = (p_plus - p_minus) / (2 * h)
+    np.testing.assert_allclose(j, num, rtol=1e-6, atol=1e-9)
+
+
+def test_cartesian_stiffness_at_centre_in_paper_range():
+    q = np.array(ik(GEOM, *WORKSPACE_CENTRE))
+    k = cartesian_stiffness(GEOM, q, np.diag([20.0, 15.0]))
+    assert 240.0 <= k[0, 0] <= 320.0
+    assert 240.0 <= k[1, 1] <= 320.0
+
+
+def test_apparent_mass_allows_paper_tracking():
+    # lag m a / K_x at 10 m/s^2 must stay below the 4.5 mm clearance (DESIGN.md section 3)
+    dev = DeviceParams()
+    q = ik(dev.geometry, *WORKSPACE_CENTRE)
+    m = apparent_mass(dev, *q)
+    assert max(m[0], m[3]) < 0.13
+    assert max(m[0], m[3]) * 10.0 / 240.0 < 0.0045
+
+
+def test_mass_matrix_symmetric_positive_definite():
+    dev = DeviceParams()
+    m = np.array(mass_matrix(dev, *ik(dev.geometry, 0.02, 0.43))).reshape(2, 2)
+    np.testing.assert_allclose(m, m.T)
+    assert np.all(np.linalg.eigvalsh(m) > 0)
+
+
+def test_unreachable_point_raises():
+    with pytest.raises(KinematicsError):
+        ik(GEOM, 0.0, 1.0)
+
+
+def test_encoder_resolution():
+    dev = DeviceParams()
+    assert dev.encoder_resolution == pytest.approx(2 * math.pi / 40000)

@@ -1,0 +1,105 @@
+"""Finger centre estimators, calibration and the Kalman extrapolation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ethd_estimator.centre import circle_fit, polygon_centre
+from ethd_estimator.estimator import EstimatorConfig, FingerEstimator, Scan
+from ethd_estimator.kalman import FingerKalman
+from ethd_ring_driver.sensor_model import COUNT_MAX, CountModel, RingSensors, fit_count_model
+
+SENSORS = RingSensors()
+
+
+def test_circle_fit_recovers_known_circle_noiseless():
+    ang = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    cx, cy, r = 0.002, -0.001, 0.0075
+    pts = np.column_stack((cx + r * np.cos(ang), cy + r * np.sin(ang)))
+    est = circle_fit(pts)
+    assert (est.x, est.y, est.radius) == pytest.approx((cx, cy, r), abs=1e-12)
+
+
+def test_polygon_centre_of_regular_polygon():
+    ang = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    pts = np.column_stack((0.001 + 0.007 * np.cos(ang), 0.002 + 0.007 * np.sin(ang)))
+    est = polygon_centre(pts)
+    assert (est.x, est.y) == pytest.approx((0.001, 0.002), abs=1e-12)
+
+
+def test_circle_fit_from_sensor_readings_noiseless():
+    est = FingerEstimator(EstimatorConfig(method='circle_fit'))
+    counts = SENSORS.read((0.002, 0.001), 0.0075, None)
+    c = est.centre(counts, SENSORS.angles)
+    assert math.hypot(c.x - 0.002, c.y - 0.001) < 2e-5
+    assert c.radius == pytest.approx(0.0075, abs=5e-5)
+
+
+@pytest.mark.parametrize('method', ['polygon', 'circle_fit'])
+@pytest.mark.parametrize('offset', [(0.0, 0.0), (0.003, 0.0), (0.0, -0.004), (0.003, 0.003)])
+def test_centre_error_within_paper_precision_under_noise(method, offset):
+    est = FingerEstimator(EstimatorConfig(method=method))
+    rng = np.random.default_rng(42)
+    errs = [math.hypot(c.x - offset[0], c.y - offset[1]) for c in (
+        est.centre(SENSORS.read(offset, 0.0075, rng), SENSORS.angles) for _ in range(300))]
+    assert max(errs) < 3e-4  # the paper's +-0.3 mm
+
+
+def test_missing_and_saturated_sensors_are_handled():
+    est = FingerEstimator(EstimatorConfig(method='circle_fit'))
+    counts = SENSORS.read((0.0044, 0.0), 0.0075, None).astype(np.int64)
+    assert counts[0] == COUNT_MAX     # finger 0.1 mm from sensor 0: saturated
+    counts[[5, 9, 11]] = 0            # read errors: nothing returned
+    c = est.centre(counts.astype(np.uint16), SENSORS.angles)
+    assert c.used == 13
+    assert math.hypot(c.x - 0.0044, c.y) < 5e-4
+
+
+def test_too_few_sensors_rejects_scan():
+    est = FingerEstimator()
+    counts = np.zeros(16, np.uint16)
+    assert not est.add_scan(counts, SENSORS.angles, (0.0, 0.42), 0.0, 0.0)
+    assert est.rejected_scans == 1
+    assert not est.tick(0.001).valid
+
+
+def test_calibration_fit_recovers_model():
+    true = CountModel()
+    d = np.linspace(0.001, 0.02, 40)
+    c = np.array([true.counts(x) for x in d])
+    fit = fit_count_model(d, c)
+    assert fit.gain == pytest.approx(true.gain, rel=1e-3)
+    assert fit.offset == pytest.approx(true.offset, rel=1e-2)
+    assert fit.background == pytest.approx(true.background, abs=2.0)
+
+
+def test_count_model_round_trip():
+    m = CountModel()
+    for d in (0.001, 0.0045, 0.009):
+        assert m.distance(m.counts(d)) == pytest.approx(d, abs=1e-9)
+    assert math.isnan(m.distance(m.background))
+
+
+def test_kalman_extrapolates_constant_velocity():
+    kf = FingerKalman(dt=1e-3)
+    v = 0.3
+    t = 0.0
+    for k in range(600):
+        t = k * 1e-3
+        kf.predict()
+        if k % 3 == 0:
+            kf.update(v * t, 0.42, t, t)
+    x, y, vx, _ = kf.state()
+    assert x == pytest.approx(v * t, abs=1e-4)
+    assert vx == pytest.approx(v, rel=0.05)
+    assert kf.age(t) == pytest.approx(t - 597e-3)
+
+
+def test_estimator_reports_base_frame_and_age():
+    est = FingerEstimator()
+    counts = SENSORS.read((0.001, 0.0), 0.0075, None)
+    out = est.tick(0.0, Scan(counts, SENSORS.angles, (0.01, 0.42), 0.0))
+    assert out.valid
+    assert out.x == pytest.approx(0.011, abs=2e-4)
+    assert est.tick(0.002).age == pytest.approx(0.002)

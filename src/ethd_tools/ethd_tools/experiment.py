@@ -1,0 +1,100 @@
+"""Run scenarios headless and leave DIR/<scenario>/{bag/, metrics.json, figure.png}."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+import shutil
+import time
+from typing import Any
+
+from ethd_sim.headless import run
+from ethd_sim.scenario import load_scenario
+from ethd_tools.bag_read import Recording, read_recording
+from ethd_tools.bag_write import write_bag
+from ethd_tools.figures import comparison_figure, figure
+from ethd_tools.metrics import PAPER_CLAIMS, compute_metrics
+
+
+def _json_safe(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in d.items()}
+
+
+def analyse_recording(rec: Recording, out_dir: Path, name: str) -> dict[str, Any]:
+    """Metrics and figure of one recording into ``out_dir``."""
+    metrics = compute_metrics(rec.columns)
+    smooth = bool(rec.modes) and rec.modes[-1] == 'smooth'
+    metrics['scenario'] = name
+    metrics['mode'] = rec.modes[-1] if rec.modes else ''
+    (out_dir / 'metrics.json').write_text(json.dumps(_json_safe(metrics), indent=2) + '\n')
+    figure(rec.columns, name, out_dir / 'figure.png', smooth=smooth)
+    return metrics
+
+
+def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mcap'
+                 ) -> tuple[dict[str, Any], Recording, float]:
+    """
+    Play one scenario headless, write its bag, analyse the bag.
+
+    :return: metrics, the recording read back from the bag, wall time of the simulation (s).
+    """
+    scn = load_scenario(name, overrides)
+    out_dir = out / scn.name
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    out_dir.mkdir(parents=True)
+    t0 = time.perf_counter()
+    log = run(scn)
+    sim_s = time.perf_counter() - t0
+    write_bag(log, out_dir / 'bag', storage)
+    rec = read_recording(out_dir / 'bag')
+    metrics = analyse_recording(rec, out_dir, scn.name)
+    return metrics, rec, sim_s
+
+
+TABLE_ROWS = (
+    ('touch_cycles_before_steady', 'touch cycles before steady contact', '{:.0f}'),
+    ('release_cycles_after_steady', 'touch cycles after release', '{:.0f}'),
+    ('wall_gap_at_first_touch_mm', 'finger-wall gap at first touch (mm)', '{:+.2f}'),
+    ('wall_gap_at_fe_on_mm', 'finger-wall gap when F_e appears (mm)', '{:+.2f}'),
+    ('touching_at_fe_on', 'finger touches ring when F_e appears', '{}'),
+    ('layer_depth_mm', 'F_e engages deeper than first touch by (mm)', '{:+.2f}'),
+    ('parasitic_force_n', 'force on finger before F_e (N)', '{:.2f}'),
+    ('overshoot_contact_n', 'force overshoot at contact (N)', '{:.2f}'),
+    ('overshoot_release_n', 'force overshoot at release (N)', '{:.2f}'),
+    ('ft_peak_transition_n', 'peak F_t at transitions (N)', '{:.2f}'),
+    ('fe_rise_max_rate_n_per_s', 'peak F_e rise rate (N/s)', '{:.0f}'),
+    ('ft_free_peak_n', 'peak F_t in free space (N)', '{:.2f}'),
+    ('tracking_error_rms_mm', 'free-space tracking error RMS (mm)', '{:.2f}'),
+    ('min_clearance_free_mm', 'min finger-ring clearance in free space (mm)', '{:.2f}'),
+    ('fe_peak_n', 'peak F_e (N)', '{:.2f}'),
+)
+
+
+def _fmt(fmt: str, v: Any) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return '-'
+    return fmt.format(v)
+
+
+def metrics_table(results: list[dict[str, Any]]) -> str:
+    """Markdown table of metrics, one column per run, with the paper's findings below."""
+    names = [r['scenario'] for r in results]
+    lines = ['| metric | ' + ' | '.join(names) + ' |',
+             '|---|' + '---|' * len(names)]
+    for key, label, fmt in TABLE_ROWS:
+        lines.append(f'| {label} | ' + ' | '.join(_fmt(fmt, r.get(key)) for r in results) + ' |')
+    lines.append('')
+    lines.append('What the paper reports:')
+    for n in names:
+        if n in PAPER_CLAIMS:
+            lines.append(f'- {n}: {PAPER_CLAIMS[n]}')
+    return '\n'.join(lines)
+
+
+def comparison(results: list[tuple[str, Recording]], path: Path) -> Path:
+    """One figure with every run side by side."""
+    return comparison_figure(
+        [(n, r.columns, bool(r.modes) and r.modes[-1] == 'smooth') for n, r in results], path)

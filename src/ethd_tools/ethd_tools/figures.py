@@ -1,0 +1,77 @@
+"""Figures in the paper's layout (Figs 9-12): position panel above, force panel below."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+RING_RADIUS = 0.012
+
+
+def law_radius(cols: dict[str, np.ndarray]) -> float:
+    """Finger radius the law used, recovered from the data: d_f,centre - d_f/e."""
+    r = cols['c_d_fc'] - cols['d_f']
+    r = r[np.isfinite(r)]
+    return float(np.median(r)) if len(r) else float('nan')
+
+
+def _panels(ax_pos, ax_force, cols: dict[str, np.ndarray], title: str,
+            smooth: bool) -> None:
+    t = cols['t']
+    rf = law_radius(cols)
+    fx = 1e3 * cols['f_x']
+    ax_pos.plot(t, fx, color='tab:blue', lw=1.2, label="finger's avatar centre")
+    if not smooth:
+        ax_pos.plot(t, fx + 1e3 * rf, color='tab:blue', ls='--', lw=1,
+                    label=f"finger's avatar periphery (R_f={1e3 * rf:.1f} mm)")
+    rx = 1e3 * cols['ring_x']
+    ax_pos.plot(t, rx, color='tab:red', lw=1.2, label='ring centre')
+    ax_pos.plot(t, rx + 1e3 * RING_RADIUS, color='tab:red', ls='--', lw=1,
+                label='ring periphery')
+    tx = 1e3 * cols['true_x']
+    r_true = cols.get('true_radius', np.full(len(t), 0.0075))
+    ax_pos.plot(t, tx + 1e3 * r_true, color='0.45', ls=':', lw=1,
+                label='true finger periphery (sim)')
+    wall = cols['c_px'][np.isfinite(cols['c_px'])]
+    if len(wall):
+        ax_pos.axhline(1e3 * float(np.median(wall)), color='tab:green', lw=1.5,
+                       label='virtual wall')
+    ax_pos.set_ylabel('Position X (mm)')
+    ax_pos.set_title(title, fontsize=10)
+    ax_pos.legend(fontsize=6, loc='lower right')
+    ax_pos.grid(alpha=0.3)
+    ax_force.plot(t, cols['ft_x'], color='tab:purple', lw=1, label='F_t')
+    ax_force.plot(t, cols['fe_x'], color='tab:orange', lw=1.2, label='F_e')
+    ax_force.set_ylabel('Forces (N)')
+    ax_force.set_xlabel('Time (s)')
+    ax_force.legend(fontsize=7, loc='lower right')
+    ax_force.grid(alpha=0.3)
+
+
+def figure(cols: dict[str, np.ndarray], title: str, path: str | Path,
+           smooth: bool = False) -> Path:
+    """Write one run's figure as PNG."""
+    fig, (a, b) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    _panels(a, b, cols, title, smooth)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def comparison_figure(runs: list[tuple[str, dict[str, np.ndarray], bool]],
+                      path: str | Path) -> Path:
+    """Several runs side by side, one column each."""
+    n = max(len(runs), 1)
+    fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 6), sharex=True, squeeze=False)
+    for i, (title, cols, smooth) in enumerate(runs):
+        _panels(axes[0, i], axes[1, i], cols, title, smooth)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return Path(path)

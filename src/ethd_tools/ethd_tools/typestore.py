@@ -1,0 +1,35 @@
+"""A rosbags typestore with ROS 2 Jazzy's types and the ethd_msgs definitions."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+ETHD_MSGS = ('ProximityScan', 'FingerState', 'ContactState', 'ControllerState', 'FingerTruth')
+
+
+def msg_dir() -> Path:
+    """Directory of the ethd_msgs .msg files (installed share, else the source tree)."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        share = Path(get_package_share_directory('ethd_msgs')) / 'msg'
+        if share.is_dir():
+            return share
+    except (ImportError, LookupError, ValueError):
+        pass
+    return Path(__file__).resolve().parents[2] / 'ethd_msgs' / 'msg'
+
+
+@lru_cache(maxsize=1)
+def typestore() -> Typestore:
+    """The Jazzy typestore with ethd_msgs registered."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for name in ETHD_MSGS:
+        text = (msg_dir() / f'{name}.msg').read_text()
+        types.update(get_types_from_msg(text, f'ethd_msgs/msg/{name}'))
+    store.register(types)
+    return store
