@@ -9,7 +9,7 @@ setup:
 	@bash scripts/setup.sh
 
 run: setup
-	@$(ENV) python -m ethd_tools.cli experiment --all --out $(OUT)
+	@$(ENV) python -m ethd_tools.cli smoke && python -m ethd_tools.cli experiment --headless --all --out $(OUT)
 
 test: setup
 	@$(ENV) ruff check . && python -m pytest -q
