@@ -40,7 +40,7 @@ def smoke(timeout: float = 20.0) -> int:
     for pkg in sorted(wanted):
         print(f"  /{pkg:18s} {'up' if pkg in seen else 'NOT FOUND'}")
     ok = seen == wanted
-    for pkg, p in procs:
+    for _pkg, p in procs:
         p.send_signal(signal.SIGINT)
     for pkg, p in procs:
         try:
