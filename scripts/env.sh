@@ -7,3 +7,5 @@ export AMENT_PREFIX_PATH="$_ethd_root/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_P
 # shellcheck disable=SC1091
 source "$_ethd_root/install/setup.bash"
 unset _ethd_root
+# `ethd` on the pip-only install
+ethd() { python -m ethd_tools.cli "$@"; }
