@@ -22,6 +22,7 @@ import yaml
 
 from ethd_controller.controller import ControllerParams
 from ethd_device.errors import ConfigError
+from ethd_device.paths import package_data
 from ethd_estimator.estimator import EstimatorConfig
 from ethd_sim.physics import FingerParams, PhysicsParams
 from ethd_sim.trajectory import Trajectory
@@ -59,14 +60,7 @@ class Scenario:
 
 def scenario_dir() -> Path:
     """Directory of the bundled scenario files (installed share, else the source tree)."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        share = Path(get_package_share_directory('ethd_sim')) / 'config'
-        if share.is_dir():
-            return share
-    except (ImportError, LookupError, ValueError):
-        pass
-    return Path(__file__).resolve().parent.parent / 'config'
+    return package_data('ethd_sim', 'config', Path(__file__).resolve().parent.parent / 'config')
 
 
 def find_scenario(name_or_path: str) -> Path:

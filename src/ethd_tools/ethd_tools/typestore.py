@@ -8,19 +8,15 @@ from pathlib import Path
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
+from ethd_device.paths import package_data
+
 ETHD_MSGS = ('ProximityScan', 'FingerState', 'ContactState', 'ControllerState', 'FingerTruth')
 
 
 def msg_dir() -> Path:
     """Directory of the ethd_msgs .msg files (installed share, else the source tree)."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        share = Path(get_package_share_directory('ethd_msgs')) / 'msg'
-        if share.is_dir():
-            return share
-    except (ImportError, LookupError, ValueError):
-        pass
-    return Path(__file__).resolve().parents[2] / 'ethd_msgs' / 'msg'
+    source = Path(__file__).resolve().parents[2] / 'ethd_msgs' / 'msg'
+    return package_data('ethd_msgs', 'msg', source)
 
 
 @lru_cache(maxsize=1)
