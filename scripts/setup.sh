@@ -14,7 +14,8 @@ say() { echo "setup: $*"; }
 
 # --- prerequisites, checked before anything slow happens --------------------------------------
 command -v "$python_bin" >/dev/null 2>&1 || {
-  if command -v python3 >/dev/null 2>&1 && python3 -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+  if [ -z "${PYTHON:-}" ] && command -v python3 >/dev/null 2>&1 \
+      && python3 -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
     python_bin=python3
   else
     die "Python 3.11 is required (the ROS 2 Jazzy wheels on PyPI are built for CPython 3.11); set PYTHON=/path/to/python3.11"
