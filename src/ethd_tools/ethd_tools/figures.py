@@ -10,7 +10,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-RING_RADIUS = 0.012
+from ethd_device.device import RING_RADIUS  # noqa: E402
 
 
 def law_radius(cols: dict[str, np.ndarray]) -> float:

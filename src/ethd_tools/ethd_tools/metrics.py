@@ -35,9 +35,10 @@ from typing import Any
 
 import numpy as np
 
+from ethd_device.device import RING_RADIUS
+
 TOUCH_N = 0.05
 FE_ON_N = 0.05
-RING_RADIUS = 0.012
 
 
 def _edges(mask: np.ndarray) -> list[tuple[int, int]]:
