@@ -21,7 +21,7 @@ from typing import NamedTuple
 from ethd_controller import laws
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, DeviceParams
 from ethd_device.errors import ConfigError, KinematicsError
-from ethd_device.five_bar import FiveBarGeometry, fk, jacobian
+from ethd_device.five_bar import FiveBarGeometry, fk_jacobian
 
 MODES = ('switch', 'smooth')
 STATUS_OK, STATUS_STALE, STATUS_INVALID = 0, 1, 2
@@ -155,8 +155,7 @@ class Controller:
         if not _finite(*inp.q, *inp.dq):
             return self._zero(STATUS_INVALID, 'joint state holds NaN/inf', nan2, nan2)
         try:
-            ring = fk(self.geometry, *inp.q)
-            jac = jacobian(self.geometry, inp.q[0], inp.q[1], ring)
+            ring, jac = fk_jacobian(self.geometry, inp.q[0], inp.q[1])
         except KinematicsError as exc:
             return self._zero(STATUS_INVALID, str(exc), nan2, nan2)
         stale = [name for name, age, lim in (

@@ -27,25 +27,27 @@ class FiveBarGeometry:
     distal: float = 0.30    # elbow B_i -> end-effector P
 
 
+def _arms(geom: FiveBarGeometry, q1: float, q2: float
+          ) -> tuple[float, float, float, float, float, float]:
+    """Elbows B1, B2 and l1 cos q_i: (b1x, b1y, b2x, b2y, l1 cos q1, l1 cos q2)."""
+    h = 0.5 * geom.base
+    l1 = geom.proximal
+    c1, c2 = l1 * math.cos(q1), l1 * math.cos(q2)
+    return (-h + c1, l1 * math.sin(q1), h + c2, l1 * math.sin(q2), c1, c2)
+
+
 def elbows(geom: FiveBarGeometry, q1: float, q2: float) -> tuple[float, float, float, float]:
     """
     Elbow positions B1, B2 for joint angles q1, q2.
 
     :return: (b1x, b1y, b2x, b2y), m.
     """
-    h = 0.5 * geom.base
-    l1 = geom.proximal
-    return (-h + l1 * math.cos(q1), l1 * math.sin(q1), h + l1 * math.cos(q2), l1 * math.sin(q2))
+    return _arms(geom, q1, q2)[:4]
 
 
-def fk(geom: FiveBarGeometry, q1: float, q2: float) -> tuple[float, float]:
-    """
-    Forward kinematics: ring centre P for joint angles (rad).
-
-    :return: (x, y), m, base frame.
-    :raises KinematicsError: when the distal links cannot meet (singular or unreachable).
-    """
-    b1x, b1y, b2x, b2y = elbows(geom, q1, q2)
+def _close(geom: FiveBarGeometry, q1: float, q2: float, arms: tuple) -> tuple[float, float]:
+    """End-effector P where the distal links from the elbows meet."""
+    b1x, b1y, b2x, b2y = arms[:4]
     dx, dy = b2x - b1x, b2y - b1y
     c2 = dx * dx + dy * dy
     h2 = geom.distal * geom.distal - 0.25 * c2
@@ -56,30 +58,56 @@ def fk(geom: FiveBarGeometry, q1: float, q2: float) -> tuple[float, float]:
     return (0.5 * (b1x + b2x) - h * dy / c, 0.5 * (b1y + b2y) + h * dx / c)
 
 
-def jacobian(geom: FiveBarGeometry, q1: float, q2: float,
-             p: tuple[float, float] | None = None) -> tuple[float, float, float, float]:
-    """
-    Jacobian J(q) with dP = J dq, row-major (j11, j12, j21, j22).
-
-    From the closure constraints |P - B_i|^2 = L2^2: (P - B_i)^T (dP - dB_i) = 0.
-
-    :param p: the end-effector position if already known (saves one FK).
-    :raises KinematicsError: at a singularity.
-    """
-    px, py = fk(geom, q1, q2) if p is None else p
-    b1x, b1y, b2x, b2y = elbows(geom, q1, q2)
-    l1 = geom.proximal
+def _jac(q1: float, q2: float, p: tuple[float, float],
+         arms: tuple) -> tuple[float, float, float, float]:
+    """J from the closure constraints |P - B_i|^2 = L2^2: (P - B_i)^T (dP - dB_i) = 0."""
+    px, py = p
+    b1x, b1y, b2x, b2y, c1, c2 = arms
     a11, a12 = px - b1x, py - b1y
     a21, a22 = px - b2x, py - b2y
-    # dB_i/dq_i = l1 (-sin q_i, cos q_i)
-    s1 = a11 * (-l1 * math.sin(q1)) + a12 * (l1 * math.cos(q1))
-    s2 = a21 * (-l1 * math.sin(q2)) + a22 * (l1 * math.cos(q2))
+    # dB_i/dq_i = l1 (-sin q_i, cos q_i) = (-b_iy, l1 cos q_i)
+    s1 = a11 * (-b1y) + a12 * c1
+    s2 = a21 * (-b2y) + a22 * c2
     det = a11 * a22 - a12 * a21
     if abs(det) < 1e-12:
         raise KinematicsError(f'five-bar singular at q=({q1:.4f}, {q2:.4f}) rad')
     # J = A^-1 diag(s1, s2), A = [[a11, a12], [a21, a22]]
     inv = 1.0 / det
     return (a22 * inv * s1, -a12 * inv * s2, -a21 * inv * s1, a11 * inv * s2)
+
+
+def fk(geom: FiveBarGeometry, q1: float, q2: float) -> tuple[float, float]:
+    """
+    Forward kinematics: ring centre P for joint angles (rad).
+
+    :return: (x, y), m, base frame.
+    :raises KinematicsError: when the distal links cannot meet (singular or unreachable).
+    """
+    return _close(geom, q1, q2, _arms(geom, q1, q2))
+
+
+def jacobian(geom: FiveBarGeometry, q1: float, q2: float,
+             p: tuple[float, float] | None = None) -> tuple[float, float, float, float]:
+    """
+    Jacobian J(q) with dP = J dq, row-major (j11, j12, j21, j22).
+
+    :param p: the end-effector position if already known (saves one FK).
+    :raises KinematicsError: at a singularity.
+    """
+    arms = _arms(geom, q1, q2)
+    return _jac(q1, q2, _close(geom, q1, q2, arms) if p is None else p, arms)
+
+
+def fk_jacobian(geom: FiveBarGeometry, q1: float, q2: float
+                ) -> tuple[tuple[float, float], tuple[float, float, float, float]]:
+    """
+    P and J(q) together, sharing the elbow computation (the 1 kHz loop needs both).
+
+    :raises KinematicsError: unreachable or singular.
+    """
+    arms = _arms(geom, q1, q2)
+    p = _close(geom, q1, q2, arms)
+    return p, _jac(q1, q2, p, arms)
 
 
 def ik(geom: FiveBarGeometry, x: float, y: float) -> tuple[float, float]:

@@ -95,13 +95,12 @@ class FingerEstimator:
         return polygon_centre(pts)
 
     def add_scan(self, counts: np.ndarray, angles: np.ndarray,
-                 ring_position: tuple[float, float], stamp: float, now: float) -> bool:
+                 ring_position: tuple[float, float], stamp: float) -> bool:
         """
         Fuse one scan.
 
         :param ring_position: ring centre X_r/0 at the scan, base frame, m.
         :param stamp: time the scan was sampled, s.
-        :param now: current control time, s.
         :return: False when the scan was rejected (too few usable sensors, NaN).
         """
         est = self.centre(counts, angles)
@@ -111,7 +110,7 @@ class FingerEstimator:
             self.rejected_scans += 1
             return False
         self._last = est
-        self.kalman.update(bx, by, stamp, now)
+        self.kalman.update(bx, by, stamp)
         return True
 
     def tick(self, now: float, scan: Scan | None = None) -> FingerEstimate:
@@ -122,7 +121,7 @@ class FingerEstimator:
         """
         self.kalman.predict()
         if scan is not None:
-            self.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp, now)
+            self.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp)
         x, y, vx, vy = self.kalman.state()
         last = self._last
         return FingerEstimate(self.kalman.initialised, last.x, last.y, x, y, vx, vy,

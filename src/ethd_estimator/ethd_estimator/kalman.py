@@ -54,12 +54,12 @@ class FingerKalman:
         if self.initialised:
             self._kf.predict()
 
-    def update(self, x: float, y: float, stamp: float, now: float) -> None:
+    def update(self, x: float, y: float, stamp: float) -> None:
         """
-        Fuse a measurement taken at ``stamp`` (s) while the filter is at ``now`` (s).
+        Fuse a measurement (m, base frame) taken at ``stamp`` (s).
 
-        A measurement older than the filter's time is applied as if current, then the filter
-        is advanced by nothing: the constant age (< one sensor period) is reported instead.
+        It is fused as if taken at the filter's current time; the delay (under one sensor
+        period plus transport) is not compensated, it is reported through :meth:`age`.
         """
         if not (math.isfinite(x) and math.isfinite(y)):
             return

@@ -59,7 +59,7 @@ def test_missing_and_saturated_sensors_are_handled():
 def test_too_few_sensors_rejects_scan():
     est = FingerEstimator()
     counts = np.zeros(16, np.uint16)
-    assert not est.add_scan(counts, SENSORS.angles, (0.0, 0.42), 0.0, 0.0)
+    assert not est.add_scan(counts, SENSORS.angles, (0.0, 0.42), 0.0)
     assert est.rejected_scans == 1
     assert not est.tick(0.001).valid
 
@@ -89,7 +89,7 @@ def test_kalman_extrapolates_constant_velocity():
         t = k * 1e-3
         kf.predict()
         if k % 3 == 0:
-            kf.update(v * t, 0.42, t, t)
+            kf.update(v * t, 0.42, t)
     x, y, vx, _ = kf.state()
     assert x == pytest.approx(v * t, abs=1e-4)
     assert vx == pytest.approx(v, rel=0.05)

@@ -19,7 +19,7 @@ import math
 from typing import NamedTuple
 
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, DeviceParams, mass_matrix
-from ethd_device.five_bar import fk, ik, jacobian
+from ethd_device.five_bar import fk, fk_jacobian, ik
 from ethd_sim.trajectory import Trajectory
 
 
@@ -72,9 +72,10 @@ class Physics:
         self.xf = [x0, y0]
         self.vf = [0.0, 0.0]
         self.t = 0.0
-        res = device.encoder_resolution
-        self._q_meas_prev = tuple(round(q / res) * res for q in self.q)
+        self._q_meas_prev = self._quantised()
         self._dq_filt = [0.0, 0.0]
+        self._velocity_alpha = physics.dt / (physics.dt + 1.0 / (
+            2.0 * math.pi * physics.velocity_filter_hz))
         self._effort = (0.0, 0.0)
         self._fc = (0.0, 0.0)
 
@@ -103,8 +104,7 @@ class Physics:
         q, dq, xf, vf = self.q, self.dq, self.xf, self.vf
         fc = (0.0, 0.0)
         for _ in range(pp.substeps):
-            rx, ry = fk(geom, q[0], q[1])
-            j = jacobian(geom, q[0], q[1], (rx, ry))
+            (rx, ry), j = fk_jacobian(geom, q[0], q[1])
             vrx, vry = j[0] * dq[0] + j[1] * dq[1], j[2] * dq[0] + j[3] * dq[1]
             fc = self._contact(rx, ry, vrx, vry)
             # reaction on the ring: -fc, to the joints through J^T
@@ -134,18 +134,25 @@ class Physics:
         self.t = round(self.t / pp.dt) * pp.dt  # no drift of the float clock
         self._effort = tau
         self._fc = fc
+        self._sample_encoders()
         return self.output()
 
-    def output(self) -> SimOutput:
-        """The sensors' view of the current state (encoders quantise, drive filters)."""
-        res = self.dev.encoder_resolution
-        qm = (round(self.q[0] / res) * res, round(self.q[1] / res) * res)
-        a = self.pp.dt / (self.pp.dt + 1.0 / (2.0 * math.pi * self.pp.velocity_filter_hz))
-        if self.t > 0:
-            for i in range(2):
-                raw = (qm[i] - self._q_meas_prev[i]) / self.pp.dt
-                self._dq_filt[i] += a * (raw - self._dq_filt[i])
+    def _sample_encoders(self) -> None:
+        """The drive's once-per-period encoder read and filtered-difference velocity."""
+        qm = self._quantised()
+        a = self._velocity_alpha
+        for i in range(2):
+            raw = (qm[i] - self._q_meas_prev[i]) / self.pp.dt
+            self._dq_filt[i] += a * (raw - self._dq_filt[i])
         self._q_meas_prev = qm
+
+    def _quantised(self) -> tuple[float, float]:
+        res = self.dev.encoder_resolution
+        return (round(self.q[0] / res) * res, round(self.q[1] / res) * res)
+
+    def output(self) -> SimOutput:
+        """The sensors' view of the current state (no side effects: may be called anytime)."""
+        qm = self._q_meas_prev
         ring = fk(self.dev.geometry, *self.q)
         ref = self.traj.at(self.t)
         return SimOutput(self.t, qm, (self._dq_filt[0], self._dq_filt[1]), self._effort, ring,
