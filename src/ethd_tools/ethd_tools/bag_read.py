@@ -56,17 +56,28 @@ def _reader(path: Path) -> AnyReader:
     return reader
 
 
-def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
-    """Topic -> (type, message count) of a bag."""
+def bag_info(path: str | Path) -> tuple[float, dict[str, tuple[str, int]]]:
+    """
+    Duration (s) and topic -> (type, message count) of a bag.
+
+    :raises BagError: unreadable bag.
+    """
     reader = _reader(Path(path))
     try:
         out: dict[str, tuple[str, int]] = {}
         for c in reader.connections:
             typ, cnt = out.get(c.topic, (c.msgtype, 0))
             out[c.topic] = (typ, cnt + c.msgcount)
-        return out
+        return (reader.end_time - reader.start_time) * 1e-9, out
+    except Exception as exc:
+        raise BagError(f'{path}: {exc}') from None
     finally:
         reader.close()
+
+
+def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
+    """Topic -> (type, message count) of a bag."""
+    return bag_info(path)[1]
 
 
 def read_recording(path: str | Path) -> Recording:

@@ -65,10 +65,6 @@ class MsgFactory:
         return self.Vector3(x=float(x), y=float(y), z=0.0)
 
 
-def _f(v: float) -> float:
-    return float(v)
-
-
 def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap') -> Path:
     """
     Write ``log`` to a new bag directory ``path``.
@@ -112,13 +108,14 @@ def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap') -> Path:
                 header=hdr, seq=k, valid=valid,
                 position_ring=mf.point(T['f_rx'][k], T['f_ry'][k]),
                 position_base=mf.point(T['f_x'][k], T['f_y'][k]),
-                velocity=mf.vec(T['f_vx'][k], T['f_vy'][k]), radius=_f(T['f_radius'][k]),
-                measurement_age=_f(T['f_age'][k]) if valid else math.inf,
+                velocity=mf.vec(T['f_vx'][k], T['f_vy'][k]), radius=float(T['f_radius'][k]),
+                measurement_age=float(T['f_age'][k]) if valid else math.inf,
                 method=0 if scn.estimator.method == 'polygon' else 1,
                 sensors_used=int(T['f_used'][k]))))
             msgs.append(('/ethd/contact', mf.ContactState(
-                header=hdr, seq=k, d_finger=_f(T['c_d_finger'][k]), d_ring=_f(T['c_d_ring'][k]),
-                d_finger_center=_f(T['c_d_fc'][k]), d_ring_center=_f(T['c_d_rc'][k]),
+                header=hdr, seq=k, d_finger=float(T['c_d_finger'][k]),
+                d_ring=float(T['c_d_ring'][k]),
+                d_finger_center=float(T['c_d_fc'][k]), d_ring_center=float(T['c_d_rc'][k]),
                 normal=mf.vec(T['c_nx'][k], T['c_ny'][k]),
                 normal_ring=mf.vec(T['c_nrx'][k], T['c_nry'][k]),
                 closest_point=mf.point(T['c_px'][k], T['c_py'][k]),
@@ -129,8 +126,8 @@ def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap') -> Path:
             msgs.append(('/ethd/controller_state', mf.ControllerState(
                 header=hdr, seq=k, mode=log.modes[k], status=status,
                 status_reason='' if status == 0 else 'input stale or invalid',
-                beta=_f(T['beta'][k]), switch_gain=_f(T['switch_gain'][k]),
-                d_finger=_f(T['d_f'][k]), d_ring=_f(T['d_r'][k]),
+                beta=float(T['beta'][k]), switch_gain=float(T['switch_gain'][k]),
+                d_finger=float(T['d_f'][k]), d_ring=float(T['d_r'][k]),
                 delta_x=mf.vec(T['dx_x'][k], T['dx_y'][k]),
                 tracking_force=mf.vec(T['ft_x'][k], T['ft_y'][k]),
                 env_force=mf.vec(T['fe_x'][k], T['fe_y'][k]),

@@ -70,26 +70,13 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def _cmd_bag(args: argparse.Namespace) -> int:
-    from ethd_tools.bag_read import BagError, _reader
-    if args.bag_cmd != 'info':
-        print('ethd bag: only "info" is available in this version', file=sys.stderr)
-        return 2
-    reader = _reader(Path(args.bag))
-    try:
-        dur = (reader.end_time - reader.start_time) * 1e-9
-        print(f'bag: {args.bag}')
-        print(f'duration: {dur:.3f} s   messages: {reader.message_count}')
-        topics: dict[str, list] = {}
-        for c in reader.connections:
-            e = topics.setdefault(c.topic, [c.msgtype, 0])
-            e[1] += c.msgcount
-        for topic, (typ, cnt) in sorted(topics.items()):
-            rate = cnt / dur if dur > 0 else float('nan')
-            print(f'  {topic:28s} {typ:34s} {cnt:8d} msgs  {rate:8.1f} Hz')
-    except Exception as exc:
-        raise BagError(f'{args.bag}: {exc}') from None
-    finally:
-        reader.close()
+    from ethd_tools.bag_read import bag_info
+    duration, topics = bag_info(args.bag)
+    print(f'bag: {args.bag}')
+    print(f'duration: {duration:.3f} s   messages: {sum(c for _, c in topics.values())}')
+    for topic, (typ, cnt) in sorted(topics.items()):
+        rate = cnt / duration if duration > 0 else float('nan')
+        print(f'  {topic:28s} {typ:34s} {cnt:8d} msgs  {rate:8.1f} Hz')
     return 0
 
 

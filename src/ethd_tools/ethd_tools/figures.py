@@ -34,8 +34,7 @@ def _panels(ax_pos, ax_force, cols: dict[str, np.ndarray], title: str,
     ax_pos.plot(t, rx + 1e3 * RING_RADIUS, color='tab:red', ls='--', lw=1,
                 label='ring periphery')
     tx = 1e3 * cols['true_x']
-    r_true = cols.get('true_radius', np.full(len(t), 0.0075))
-    ax_pos.plot(t, tx + 1e3 * r_true, color='0.45', ls=':', lw=1,
+    ax_pos.plot(t, tx + 1e3 * cols['true_radius'], color='0.45', ls=':', lw=1,
                 label='true finger periphery (sim)')
     wall = cols['c_px'][np.isfinite(cols['c_px'])]
     if len(wall):

@@ -68,7 +68,7 @@ def compute_metrics(cols: dict[str, np.ndarray]) -> dict[str, Any]:
     fsum = np.hypot(np.nan_to_num(cols['fe_x'] + cols['ft_x']),
                     np.nan_to_num(cols['fe_y'] + cols['ft_y']))
     fc = np.hypot(cols['fc_x'], cols['fc_y'])
-    radius = cols['true_radius'] if 'true_radius' in cols else np.full(len(t), 0.0075)
+    radius = cols['true_radius']  # /ethd/finger_truth is a required topic
     # true periphery gap to the nearest object, from the estimated-finger contact geometry
     gap = (cols['c_nx'] * (cols['c_px'] - cols['true_x'])
            + cols['c_ny'] * (cols['c_py'] - cols['true_y']) - radius)
