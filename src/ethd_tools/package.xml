@@ -16,6 +16,14 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
+  <exec_depend>ethd_ros</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ethd_estimator</exec_depend>
+  <exec_depend>ethd_controller</exec_depend>
+  <exec_depend>ethd_ring_driver</exec_depend>
+  <exec_depend>ethd_virtual_env</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

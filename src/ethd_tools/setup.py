@@ -26,6 +26,7 @@ setup(
     entry_points={
         'console_scripts': [
             'ethd = ethd_tools.cli:main',
+            'record = ethd_tools.recorder:entry',
         ],
     },
 )

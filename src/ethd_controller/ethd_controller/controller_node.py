@@ -1,27 +1,229 @@
 """
-The /ethd_controller node (skeleton: joins the graph under its fixed name; no topics yet).
+The /ethd_controller node: the switch or the smooth law at the control rate.
 
-The algorithm it will wrap lives in this package's pure modules; the node itself comes with
-the node-graph issue.
+Subscribes ``/joint_states``, ``/ethd/finger`` and ``/ethd/contact``; publishes
+``/ethd/joint_torques`` (sensor_msgs/JointState, effort = saturated torques, N.m) and
+``/ethd/controller_state`` once per tick. ``control_mode`` (switch | smooth) and every gain can
+be changed at run time (``ros2 param set`` / ``ethd param set``); a change takes effect at the
+next tick, atomically, and is logged. Inputs older than ``stale_timeout`` (or a proximity
+measurement older than ``measurement_timeout``), missing, or holding NaN/inf give zero torque
+with the reason in the state; the law resumes by itself when fresh data returns.
+
+Real time: a ``rate`` Hz wall timer with the latest inputs. Lockstep: tick k runs when the
+joint state, finger estimate and contact of step k are all in (a missing one counts as stale
+after ``lockstep_timeout`` s of wall time).
 """
 
 from __future__ import annotations
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
+from dataclasses import fields
+import math
+import time
+from typing import Any
+
+from ethd_ros.node_main import run_node
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import stream_qos
+from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.tick_gate import TickGate
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from ethd_controller.controller import (
+    MODES,
+    STATUS_OK,
+    ControlInputs,
+    Controller,
+    ControllerParams,
+    ControlOutput,
+)
+from ethd_device.device import CONTROL_RATE
+from ethd_msgs.msg import ContactState, ControllerState, FingerState
+
+JOINT_NAMES = ['joint1', 'joint2']
+D = ControllerParams()
+
+PARAMS = [
+    Param('control_mode', D.mode, 'switch: PD tracking switched off by the force display (eqs '
+          '1-8); smooth: tracking faded by beta, force from the ring avatar (eqs 9-10)',
+          choices=MODES),
+    Param('k_t', list(D.k_t), 'N.m/rad, tracking stiffness K_t (joint 1, joint 2)', lo=0.0,
+          hi=1000.0, length=2),
+    Param('b_t', list(D.b_t), 'N.m.s/rad, tracking damping B_t', lo=0.0, hi=100.0, length=2),
+    Param('k_e', list(D.k_e), 'N/m, virtual-wall stiffness K_e (x, y)', lo=0.0, hi=1e5,
+          length=2),
+    Param('b_e', list(D.b_e), 'N.s/m, virtual-wall damping B_e (x, y)', lo=0.0, hi=1e3,
+          length=2),
+    Param('alpha', D.alpha, '1/N, sharpness of the switch S = exp(-alpha |F_e|) (eq 3)',
+          lo=1e-6, hi=1e6),
+    Param('ring_radius', D.ring_radius, 'm, R_r: inner radius of the ring', lo=0.001, hi=0.1),
+    Param('finger_radius', D.finger_radius, 'm, R_f: finger radius the switch law assumes',
+          lo=1e-4, hi=0.1),
+    Param('finger_radius_max', D.finger_radius_max, 'm, R_f,max of the smooth law (eq 9)',
+          lo=1e-4, hi=0.1),
+    Param('beta_floor', D.beta_floor, 'floor of beta (eq 9), dimensionless', lo=1e-6, hi=1.0),
+    Param('torque_limit', D.torque_limit, 'N.m, saturation of each joint torque', lo=0.0,
+          hi=100.0),
+    Param('dx_filter_hz', D.dx_filter_hz, 'Hz, cut-off of the filtered difference of Delta X',
+          lo=0.1, hi=10000.0),
+    Param('stale_timeout', D.stale_timeout, 's, joint state / finger / contact older than '
+          'this: zero torque', lo=1e-4, hi=10.0),
+    Param('measurement_timeout', D.measurement_timeout, 's, last proximity measurement older '
+          'than this: zero torque', lo=1e-4, hi=10.0),
+    Param('rate', float(CONTROL_RATE), 'Hz, control rate', lo=1.0, hi=100000.0,
+          read_only=True),
+    Param('timing', 'realtime', 'realtime: wall-clock timer, latest inputs; lockstep: one tick '
+          'per sim step', choices=('realtime', 'lockstep'), read_only=True),
+    Param('lockstep_timeout', 0.5, 's of wall time a lockstep tick waits for its inputs',
+          lo=0.001, hi=60.0, read_only=True),
+]
+_FIELDS = {f.name for f in fields(ControllerParams)}
+
+
+def controller_params(values: dict[str, Any]) -> ControllerParams:
+    """The core's parameters from the node's; raises ConfigError naming a bad value."""
+    kw = {k: (tuple(v) if isinstance(v, list) else v) for k, v in values.items()
+          if k in _FIELDS}
+    return ControllerParams(mode=values['control_mode'], dt=1.0 / values['rate'],
+                            **kw).validated()
+
+
+class ControllerNode(Node):
+    """Thin adapter around :class:`ethd_controller.controller.Controller`."""
+
+    def __init__(self) -> None:
+        """Declare parameters, subscribe, start the tick source."""
+        super().__init__('ethd_controller')
+        self.params = p = NodeParams(self, PARAMS, validate=controller_params,
+                                     apply=self._apply)
+        self.ctl = Controller(controller_params(p.values))
+        self.lockstep = p['timing'] == 'lockstep'
+        qos = stream_qos(self.lockstep)
+        self.pub_tau = self.create_publisher(JointState, '/ethd/joint_torques', qos)
+        self.pub_state = self.create_publisher(ControllerState, '/ethd/controller_state', qos)
+        self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
+        self.create_subscription(FingerState, '/ethd/finger', self._on_finger, qos)
+        self.create_subscription(ContactState, '/ethd/contact', self._on_contact, qos)
+        self.seq = 0
+        self._joints: JointState | None = None
+        self._finger: FingerState | None = None
+        self._contact: ContactState | None = None
+        self._last: tuple[JointState, ControllerState] | None = None
+        self._was_ok = True
+        if self.lockstep:
+            self.gate = TickGate(p['lockstep_timeout'])
+            self.create_timer(0.05, self._release)
+        else:
+            self.create_timer(1.0 / p['rate'], self._realtime_tick)
+        self.get_logger().info(f"control_mode {self.ctl.mode}, timing {p['timing']}")
+
+    def _apply(self, values: dict[str, Any], changed: set[str]) -> None:
+        old = self.ctl.mode
+        self.ctl.set_params(**{f.name: getattr(controller_params(values), f.name)
+                               for f in fields(ControllerParams)})
+        if self.ctl.mode != old:
+            self.get_logger().info(f'control_mode: {old} -> {self.ctl.mode} (from the next '
+                                   'tick)')
+
+    # --- inputs -------------------------------------------------------------------------------
+    def _on_joints(self, msg: JointState) -> None:
+        if not self.lockstep:
+            self._joints = msg
+            return
+        stamp = to_ns(msg.header.stamp)
+        state = self.gate.open(stamp, {'finger', 'contact'}, time.monotonic())
+        if state == 'duplicate':
+            if self._last is not None and to_ns(self._last[0].header.stamp) == stamp:
+                self.pub_tau.publish(self._last[0])
+                self.pub_state.publish(self._last[1])
+            return
+        self.gate.put('joints', stamp, msg)
+        self._release()
+
+    def _on_finger(self, msg: FingerState) -> None:
+        if self.lockstep:
+            self.gate.put('finger', to_ns(msg.header.stamp), msg)
+            self._release()
+        else:
+            self._finger = msg
+
+    def _on_contact(self, msg: ContactState) -> None:
+        if self.lockstep:
+            self.gate.put('contact', to_ns(msg.header.stamp), msg)
+            self._release()
+        else:
+            self._contact = msg
+
+    # --- ticks --------------------------------------------------------------------------------
+    def _release(self) -> None:
+        for tick in self.gate.pop(time.monotonic()):
+            self._tick(tick.stamp, tick.inputs.get('joints'), tick.inputs.get('finger'),
+                       tick.inputs.get('contact'))
+
+    def _realtime_tick(self) -> None:
+        self._tick(self.get_clock().now().nanoseconds, self._joints, self._finger,
+                   self._contact)
+
+    def _tick(self, now: int, js: JointState | None, fs: FingerState | None,
+              cs: ContactState | None) -> None:
+        self._tick_publish(now, self.ctl.step(inputs(now, js, fs, cs)))
+
+    def _tick_publish(self, now: int, out: ControlOutput) -> None:
+        stamp = from_ns(now)
+        tau = JointState(name=JOINT_NAMES, effort=[float(out.torque[0]), float(out.torque[1])])
+        tau.header.stamp = stamp
+        tau.header.frame_id = 'base'
+        st = ControllerState(
+            seq=self.seq, mode=out.mode, status=out.status, status_reason=out.reason,
+            beta=out.beta, switch_gain=out.switch_gain, d_finger=out.d_finger,
+            d_ring=out.d_ring, delta_x=vec(*out.delta_x), tracking_force=vec(*out.tracking_force),
+            env_force=vec(*out.env_force), ring_position=point(*out.ring),
+            finger_position=point(*out.finger), torque=list(tau.effort),
+            saturated=bool(out.saturated))
+        st.header = tau.header
+        self.pub_tau.publish(tau)
+        self.pub_state.publish(st)
+        self._last = (tau, st)
+        self.seq += 1
+        ok = out.status == STATUS_OK
+        if not ok:
+            self.get_logger().warning(f'zero torque: {out.reason}', throttle_duration_sec=1.0)
+        elif not self._was_ok:
+            self.get_logger().info('inputs fresh and valid again: control resumed')
+        self._was_ok = ok
+
+
+def _age(now: int, stamp_ns: int | None) -> float:
+    return math.inf if stamp_ns is None else (now - stamp_ns) * 1e-9
+
+
+def inputs(now: int, js: JointState | None, fs: FingerState | None,
+           cs: ContactState | None) -> ControlInputs:
+    """The core's inputs from the latest messages (missing ones are infinitely old)."""
+    nan2 = (math.nan, math.nan)
+    q = tuple(js.position[:2]) if js is not None and len(js.position) >= 2 else nan2
+    dq = tuple(js.velocity[:2]) if js is not None and len(js.velocity) >= 2 else nan2
+    if fs is not None:
+        finger = (fs.position_base.x, fs.position_base.y)
+        finger_vel = (fs.velocity.x, fs.velocity.y)
+        m_age = fs.measurement_age if fs.valid else math.inf
+        m_age += _age(now, to_ns(fs.header.stamp))  # it has aged since the estimate
+    else:
+        finger, finger_vel, m_age = nan2, nan2, math.inf
+    if cs is not None:
+        d_fc, d_rc = cs.d_finger_center, cs.d_ring_center
+        n_f, n_r = (cs.normal.x, cs.normal.y), (cs.normal_ring.x, cs.normal_ring.y)
+    else:
+        d_fc = d_rc = math.nan
+        n_f = n_r = (0.0, 0.0)
+    return ControlInputs(
+        q, dq, finger, finger_vel, d_fc, n_f, d_rc, n_r,
+        joint_age=_age(now, to_ns(js.header.stamp) if js is not None else None),
+        finger_age=_age(now, to_ns(fs.header.stamp) if fs is not None else None),
+        contact_age=_age(now, to_ns(cs.header.stamp) if cs is not None else None),
+        measurement_age=m_age)
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the node until SIGINT (also during start-up: exit code 0, no traceback)."""
-    node = None
-    try:
-        rclpy.init(args=args)
-        node = Node('ethd_controller')
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Run the controller node."""
+    run_node(ControllerNode, args)

@@ -6,4 +6,6 @@ geometry_msgs/Point position        # m, true finger centre, base frame
 geometry_msgs/Vector3 velocity      # m/s, true finger velocity, base frame
 float64 radius                      # m, true finger radius
 geometry_msgs/Vector3 contact_force # N, force of the ring on the finger, base frame (zero when apart)
+geometry_msgs/Point position_ring   # m, true finger centre in the ring frame (from the true, unquantised ring pose)
+geometry_msgs/Point ring_position   # m, true ring centre X_r/0, base frame
 geometry_msgs/Point reference       # m, the operator's scripted target position, base frame

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ethd_device.device import RING_RADIUS, SENSOR_COUNT
+from ethd_device.device import RING_RADIUS, SENSOR_COUNT, SENSOR_RATE
 
 COUNT_MAX = 65535
 
@@ -159,3 +159,9 @@ class RingSensors:
             sig = clean - m.background
             clean = clean + rng.normal(0.0, 1.0, self.count) * (m.noise_rel * sig + m.noise_abs)
         return np.clip(np.rint(clean), 1, COUNT_MAX).astype(np.uint16)
+
+
+def scan_due(k: int, control_rate: float, sensor_rate: float = SENSOR_RATE) -> bool:
+    """True when control tick k is the first tick at or after a sensor sampling instant."""
+    ratio = sensor_rate / control_rate
+    return k == 0 or math.floor(k * ratio + 1e-9) != math.floor((k - 1) * ratio + 1e-9)

@@ -16,10 +16,10 @@ import math
 import numpy as np
 
 from ethd_controller.controller import ControlInputs, Controller
-from ethd_device.device import SENSOR_RATE, DeviceParams
+from ethd_device.device import DeviceParams
 from ethd_device.five_bar import fk
 from ethd_estimator.estimator import FingerEstimator, Scan
-from ethd_ring_driver.sensor_model import RingSensors
+from ethd_ring_driver.sensor_model import RingSensors, scan_due
 from ethd_sim.physics import Physics
 from ethd_sim.scenario import Scenario
 
@@ -34,6 +34,7 @@ TICK_COLUMNS = (
     'status', 'beta', 'switch_gain', 'd_f', 'd_r', 'dx_x', 'dx_y', 'ft_x', 'ft_y', 'fe_x',
     'fe_y', 'ring_x', 'ring_y', 'saturated',                  # /ethd/controller_state
     'true_x', 'true_y', 'true_vx', 'true_vy', 'fc_x', 'fc_y', 'ref_x', 'ref_y',  # truth
+    'true_ring_x', 'true_ring_y',
 )
 
 
@@ -49,12 +50,6 @@ class RunLog:
     ring_radius: float = 0.012
     modes: list[str] = field(default_factory=list)
     object_ids: list[tuple[str, str]] = field(default_factory=list)  # (finger's, ring's)
-
-
-def scan_due(k: int, control_rate: float, sensor_rate: float = SENSOR_RATE) -> bool:
-    """True when tick k is the first tick at or after a sensor sampling instant."""
-    ratio = sensor_rate / control_rate
-    return k == 0 or math.floor(k * ratio + 1e-9) != math.floor((k - 1) * ratio + 1e-9)
 
 
 def run(scn: Scenario) -> RunLog:
@@ -106,7 +101,8 @@ def run(scn: Scenario) -> RunLog:
                co.delta_x[1], co.tracking_force[0], co.tracking_force[1], co.env_force[0],
                co.env_force[1], co.ring[0], co.ring[1], co.saturated,
                out.finger[0], out.finger[1], out.finger_vel[0], out.finger_vel[1],
-               out.contact_force[0], out.contact_force[1], out.reference[0], out.reference[1])
+               out.contact_force[0], out.contact_force[1], out.reference[0], out.reference[1],
+               out.ring[0], out.ring[1])
         for c, v in zip(TICK_COLUMNS, row):
             cols[c][k] = v
         out = phys.step(co.torque)

@@ -1,27 +1,203 @@
 """
-The /ethd_sim node (skeleton: joins the graph under its fixed name; no topics yet).
+The /ethd_sim node: stands in for the motors, the encoders and the operator's finger.
 
-The algorithm it will wrap lives in this package's pure modules; the node itself comes with
-the node-graph issue.
+Subscribes ``/ethd/joint_torques`` (sensor_msgs/JointState, effort = [tau1, tau2] N.m).
+Publishes ``/joint_states`` (quantised encoder positions, the drive's velocity estimate, the
+applied efforts), ``/ethd/finger_truth`` (ground truth) and, in lockstep, ``/clock``.
+
+Timing (parameter ``timing``): ``realtime`` integrates one control period per wall-clock
+period with the latest torque (zero if it is older than ``torque_timeout``: the drive's
+watchdog); ``lockstep`` publishes step k, then waits for the torque stamped with step k before it
+integrates and publishes step k+1 (it re-sends step k after ``lockstep_retry`` s of silence).
 """
 
 from __future__ import annotations
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
+import math
+import time
+from typing import Any
+
+from ethd_ros.node_main import run_node
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import clock_qos, stream_qos
+from ethd_ros.stamps import from_ns, point, step_stamp, to_ns, vec
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from ethd_device.device import DeviceParams
+from ethd_device.errors import ConfigError
+from ethd_msgs.msg import FingerTruth
+from ethd_sim.physics import Physics, SimOutput
+from ethd_sim.scenario import load_scenario
+
+JOINT_NAMES = ['joint1', 'joint2']
+
+PARAMS = [
+    Param('scenario', 'fig09_switch', 'Scenario to play: a bundled name (fig09_switch, ...) or '
+          'the path of a scenario YAML file', read_only=True),
+    Param('timing', 'realtime', 'realtime: wall clock, latest torque; lockstep: publish /clock '
+          "and wait for each step's torque", choices=('realtime', 'lockstep'), read_only=True),
+    Param('torque_timeout', 0.05, 's, realtime: a torque command older than this is replaced '
+          'by zero (drive watchdog)', lo=0.001, hi=10.0),
+    Param('lockstep_wait_subscribers', 3, 'lockstep: /joint_states subscribers to wait for '
+          'before step 0', lo=0, hi=100, read_only=True),
+    Param('lockstep_retry', 1.0, 's, lockstep: re-send the current step when its torque has '
+          'not come for this long', lo=0.01, hi=60.0),
+    Param('exit_when_done', False, 'Stop the node when the scenario duration has been played'),
+]
+
+
+class SimNode(Node):
+    """Thin adapter around :class:`ethd_sim.physics.Physics`."""
+
+    def __init__(self) -> None:
+        """Declare parameters, load the scenario, start the loop."""
+        super().__init__('ethd_sim')
+        self.params = NodeParams(self, PARAMS)
+        self.scn = load_scenario(self.params['scenario'])
+        self.lockstep = self.params['timing'] == 'lockstep'
+        self.phys = Physics(DeviceParams(), self.scn.finger, self.scn.physics,
+                            self.scn.trajectory)
+        self.dt = self.scn.physics.dt
+        self.n_steps = int(round(self.scn.duration / self.dt)) + 1
+        self.k = 0
+        self.out: SimOutput = self.phys.output()
+        self.done = False
+        self.bad_torques = 0
+        self.retries = 0
+        self.overruns = 0
+        qos = stream_qos(self.lockstep)
+        self.pub_js = self.create_publisher(JointState, '/joint_states', qos)
+        self.pub_truth = self.create_publisher(FingerTruth, '/ethd/finger_truth', qos)
+        self.pub_clock = (self.create_publisher(Clock, '/clock', clock_qos())
+                          if self.lockstep else None)
+        self.create_subscription(JointState, '/ethd/joint_torques', self._on_torque, qos)
+        self._torque = (0.0, 0.0)
+        self._torque_wall = -math.inf
+        self._sent_wall = 0.0
+        self._started = False
+        if self.lockstep:
+            self._wait_timer = self.create_timer(0.05, self._lockstep_start)
+        else:
+            self._t0 = time.monotonic()
+            self.create_timer(self.dt, self._realtime_tick)
+        self.get_logger().info(
+            f"scenario '{self.scn.name}' ({self.scn.duration:g} s), timing "
+            f"{self.params['timing']}")
+
+    # --- commands -----------------------------------------------------------------------------
+    def _torque_of(self, msg: JointState) -> tuple[float, float] | None:
+        eff = list(msg.effort)
+        if len(eff) != 2 or not all(math.isfinite(e) for e in eff):
+            self.bad_torques += 1
+            self.get_logger().warning(
+                f'ignoring malformed torque command (effort={eff}): expected 2 finite values; '
+                'zero torque applied', throttle_duration_sec=1.0)
+            return None
+        return (float(eff[0]), float(eff[1]))
+
+    def _on_torque(self, msg: JointState) -> None:
+        tau = self._torque_of(msg)
+        if not self.lockstep:
+            self._torque = tau or (0.0, 0.0)
+            self._torque_wall = time.monotonic()
+            return
+        if self.done or not self._started:
+            return
+        if to_ns(msg.header.stamp) != step_stamp(self.k, self.dt):
+            return  # a re-sent torque of an earlier step
+        self._advance(tau or (0.0, 0.0))
+        if not self.done:
+            self._publish()
+
+    # --- lockstep -----------------------------------------------------------------------------
+    def _lockstep_start(self) -> None:
+        if not self._started:
+            need = self.params['lockstep_wait_subscribers']
+            if (self.pub_js.get_subscription_count() < need
+                    or self.count_publishers('/ethd/joint_torques') < 1):
+                return
+            self._started = True
+            self._start_wall = time.monotonic()
+            return
+        if self.k == 0 and self._sent_wall == 0.0:
+            if time.monotonic() - self._start_wall < 0.5:  # let late matches settle
+                return
+            self._publish()
+            return
+        if not self.done and time.monotonic() - self._sent_wall > self.params['lockstep_retry']:
+            self.retries += 1
+            self.get_logger().warning(f'no torque for step {self.k} after '
+                                      f"{self.params['lockstep_retry']} s: re-sending it",
+                                      throttle_duration_sec=5.0)
+            self._publish()
+
+    # --- realtime -----------------------------------------------------------------------------
+    def _realtime_tick(self) -> None:
+        if self.done:
+            return
+        due = int((time.monotonic() - self._t0) / self.dt)
+        behind = due - self.k
+        if behind <= 0:
+            return
+        if behind > 10:  # catch up at most 10 periods per callback; the rest is lost time
+            self.overruns += behind - 10
+            self._t0 += (behind - 10) * self.dt
+            behind = 10
+        fresh = time.monotonic() - self._torque_wall <= self.params['torque_timeout']
+        tau = self._torque if fresh else (0.0, 0.0)
+        for _ in range(behind):
+            self._advance(tau)
+            if self.done:
+                return
+        self._publish()
+
+    # --- shared -------------------------------------------------------------------------------
+    def _advance(self, tau: tuple[float, float]) -> None:
+        self.out = self.phys.step(tau)
+        self.k += 1
+        if self.k >= self.n_steps:
+            self._finish()
+
+    def _finish(self) -> None:
+        self.done = True
+        self.get_logger().info(f"scenario '{self.scn.name}' done after {self.k} steps "
+                               f'({self.retries} re-sent, {self.bad_torques} bad torques)')
+        if self.params['exit_when_done']:
+            self.context.try_shutdown()
+
+    def _publish(self) -> None:
+        o = self.out
+        ns = step_stamp(self.k, self.dt) if self.lockstep else self.get_clock().now().nanoseconds
+        stamp = from_ns(ns)
+        if self.pub_clock is not None:
+            self.pub_clock.publish(Clock(clock=stamp))
+        js = JointState(name=JOINT_NAMES, position=list(o.q_meas), velocity=list(o.dq_meas),
+                        effort=list(o.effort))
+        js.header.stamp = stamp
+        js.header.frame_id = 'base'
+        truth = FingerTruth(seq=self.k, position=point(*o.finger), velocity=vec(*o.finger_vel),
+                            radius=self.scn.finger.radius, contact_force=vec(*o.contact_force),
+                            position_ring=point(o.finger[0] - o.ring[0], o.finger[1] - o.ring[1]),
+                            ring_position=point(*o.ring), reference=point(*o.reference))
+        truth.header.stamp = stamp
+        truth.header.frame_id = 'base'
+        self.pub_truth.publish(truth)
+        self.pub_js.publish(js)
+        self._sent_wall = time.monotonic()
+
+    def stats(self) -> dict[str, Any]:
+        """Counters (for logs and tests)."""
+        return {'step': self.k, 'retries': self.retries, 'bad_torques': self.bad_torques,
+                'overruns': self.overruns}
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the node until SIGINT (also during start-up: exit code 0, no traceback)."""
-    node = None
-    try:
-        rclpy.init(args=args)
-        node = Node('ethd_sim')
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Run the sim node."""
+    def build() -> SimNode:
+        try:
+            return SimNode()
+        except ConfigError as exc:
+            raise ConfigError(f'ethd_sim: {exc}') from None
+    run_node(build, args)

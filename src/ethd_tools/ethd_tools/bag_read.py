@@ -20,6 +20,8 @@ from ethd_device.errors import EthdError
 from ethd_tools.typestore import typestore
 
 REQUIRED = ('/ethd/controller_state', '/ethd/contact', '/ethd/finger_truth')
+#: Topics the analysis decodes (others, e.g. /clock or /ethd/markers, are only counted).
+ANALYSED = (*REQUIRED, '/ethd/proximity', '/ethd/finger', '/joint_states')
 
 
 class BagError(EthdError):
@@ -105,8 +107,10 @@ def read_recording(path: str | Path) -> Recording:
         counts: dict[str, int] = {}
         try:
             for conn, _ts, raw in reader.messages():
-                msg = reader.deserialize(raw, conn.msgtype)
                 counts[conn.topic] = counts.get(conn.topic, 0) + 1
+                if conn.topic not in ANALYSED:
+                    continue
+                msg = reader.deserialize(raw, conn.msgtype)
                 top = conn.topic
                 if top == '/ethd/proximity':
                     scans_t.append(_stamp(msg))

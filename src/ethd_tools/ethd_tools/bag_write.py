@@ -142,6 +142,9 @@ def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap') -> Path:
                 header=hdr, seq=k, position=mf.point(T['true_x'][k], T['true_y'][k]),
                 velocity=mf.vec(T['true_vx'][k], T['true_vy'][k]), radius=scn.finger.radius,
                 contact_force=mf.vec(T['fc_x'][k], T['fc_y'][k]),
+                position_ring=mf.point(T['true_x'][k] - T['true_ring_x'][k],
+                                       T['true_y'][k] - T['true_ring_y'][k]),
+                ring_position=mf.point(T['true_ring_x'][k], T['true_ring_y'][k]),
                 reference=mf.point(T['ref_x'][k], T['ref_y'][k]))))
             for topic, msg in msgs:
                 writer.write(conns[topic], stamp, ts.serialize_cdr(msg, TOPICS[topic]))

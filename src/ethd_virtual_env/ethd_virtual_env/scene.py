@@ -194,11 +194,13 @@ def scene_from_dict(data: Any) -> Scene:
 
 
 def load_scene(path: str | Path) -> Scene:
-    """Read a scene YAML file."""
+    """Read a scene YAML file (``objects: [...]``), or the ``scene`` section of a scenario."""
     try:
         data = yaml.safe_load(Path(path).read_text())
     except OSError as exc:
         raise ConfigError(f'scene file {path}: {exc.strerror}') from None
     except yaml.YAMLError as exc:
         raise ConfigError(f'scene file {path}: not valid YAML ({exc})') from None
+    if isinstance(data, dict) and 'objects' not in data and 'scene' in data:
+        data = data['scene']
     return scene_from_dict(data)

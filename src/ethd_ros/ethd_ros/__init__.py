@@ -1,0 +1,1 @@
+"""ETHD rclpy helpers shared by the nodes (the algorithms live in the pure packages)."""

@@ -1,0 +1,58 @@
+"""The shared ``main`` of the ETHD nodes: clean start-up errors, clean stop on SIGINT/SIGTERM."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import os
+import sys
+
+import rclpy
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from ethd_device.errors import EthdError
+
+#: Environment variable choosing the executor: 'single' (default) or 'events'.
+EXECUTOR_ENV = 'ETHD_EXECUTOR'
+
+
+def make_executor() -> Executor:
+    """The executor named by ``ETHD_EXECUTOR``: 'single' (default) or 'events'."""
+    kind = os.environ.get(EXECUTOR_ENV, 'single')
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    if kind != 'single':
+        raise EthdError(f"{EXECUTOR_ENV}='{kind}': expected 'single' or 'events'")
+    return SingleThreadedExecutor()
+
+
+def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None:
+    """
+    Build the node with ``factory`` and spin it until SIGINT/SIGTERM.
+
+    A configuration error at start-up (bad parameter, unreadable file) is printed as one line
+    and exits with code 2; a signal, also during start-up, exits with code 0 and no traceback.
+    """
+    node = None
+    code = 0
+    try:
+        rclpy.init(args=args)
+        node = factory()
+        executor = make_executor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except EthdError as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if code:
+        sys.exit(code)

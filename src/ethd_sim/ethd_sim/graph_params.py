@@ -1,0 +1,57 @@
+"""
+A scenario as ROS parameters of the five nodes (pure: no rclpy).
+
+``ethd up`` and the launch file write these into one ROS 2 params file
+(``<node>: {ros__parameters: {...}}``) so that every node runs exactly the scenario the headless
+runner runs: the same controller gains and radii, estimator settings, scene, sensor noise seed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ethd_sim.scenario import Scenario
+
+NODES = ('ethd_sim', 'ethd_ring_driver', 'ethd_estimator', 'ethd_virtual_env',
+         'ethd_controller')
+
+
+def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> dict[str, dict]:
+    """
+    Parameters of each node for ``scn``.
+
+    :param scenario_file: the scenario YAML the sim and the virtual environment read (write the
+        resolved scenario, overrides applied, and pass its path).
+    :param timing: 'realtime' or 'lockstep'.
+    """
+    if timing not in ('realtime', 'lockstep'):
+        raise ValueError(f"timing must be 'realtime' or 'lockstep', got '{timing}'")
+    c, e = scn.controller, scn.estimator
+    rate = 1.0 / scn.physics.dt
+    lock = {'timing': timing}
+    ctl: dict[str, Any] = {
+        'control_mode': c.mode, 'k_t': list(c.k_t), 'b_t': list(c.b_t), 'k_e': list(c.k_e),
+        'b_e': list(c.b_e), 'alpha': c.alpha, 'ring_radius': c.ring_radius,
+        'finger_radius': c.finger_radius, 'finger_radius_max': c.finger_radius_max,
+        'beta_floor': c.beta_floor, 'torque_limit': c.torque_limit,
+        'dx_filter_hz': c.dx_filter_hz, 'stale_timeout': c.stale_timeout,
+        'measurement_timeout': c.measurement_timeout, 'rate': rate, **lock}
+    return {
+        'ethd_sim': {'scenario': str(scenario_file), 'exit_when_done': True, **lock},
+        'ethd_ring_driver': {'backend': 'sim', 'noise': scn.sensor_noise, 'seed': scn.seed,
+                             'ring_radius': scn.physics.ring_radius, 'control_rate': rate,
+                             **lock},
+        'ethd_estimator': {'method': e.method, 'min_sensors': e.min_sensors,
+                           'accel_std': e.accel_std, 'meas_std': e.meas_std,
+                           'ring_radius': e.ring_radius, 'rate': rate, **lock},
+        'ethd_virtual_env': {'scene_file': str(scenario_file),
+                             'finger_radius': c.finger_radius,
+                             'ring_radius': c.ring_radius, **lock},
+        'ethd_controller': ctl,
+    }
+
+
+def params_file_data(params: dict[str, dict]) -> dict[str, dict]:
+    """The ROS 2 params-file layout of :func:`node_parameters`' result."""
+    return {node: {'ros__parameters': values} for node, values in params.items()}

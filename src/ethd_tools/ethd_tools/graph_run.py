@@ -1,0 +1,158 @@
+"""
+``ethd up``: one scenario through the real node graph, each node its own process.
+
+Writes ``DIR/<scenario>/scenario.yaml`` (overrides applied) and ``params.yaml`` (every node's
+parameters, ROS 2 params-file layout), starts the recorder, the ring driver, estimator, virtual
+environment and controller, then the sim (which exits when the scenario is played), stops the
+rest with SIGINT, and analyses the bag as the headless runner does: the directory ends up as
+``{bag/, metrics.json, figure.png, scenario.yaml, params.yaml, logs/}``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import time
+from typing import Any
+
+import yaml
+
+from ethd_device.errors import EthdError
+from ethd_sim.graph_params import node_parameters, params_file_data
+from ethd_sim.scenario import load_scenario
+
+GRAPH = (('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
+         ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'))
+SIM = ('ethd_sim', 'sim')
+RECORDER = ('ethd_tools', 'record')
+
+
+class GraphError(EthdError):
+    """A graph run failed (a node died, timed out, or left no bag)."""
+
+
+@dataclass
+class NodeProcess:
+    """One started executable with its log file."""
+
+    name: str
+    proc: subprocess.Popen
+    log: Path
+
+    def stop(self, timeout: float = 15.0) -> int:
+        """SIGINT, then wait (SIGKILL after ``timeout``); the exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+            return -9
+
+    def tail(self, n: int = 5) -> str:
+        """Last lines of its log."""
+        try:
+            return '\n'.join(self.log.read_text(errors='replace').splitlines()[-n:])
+        except OSError:
+            return ''
+
+
+def start(pkg: str, exe: str, args: list[str], log_dir: Path,
+          env: dict[str, str] | None = None) -> NodeProcess:
+    """Start ``pkg exe`` (found as ``ros2 run`` finds it), output to ``log_dir/<exe>.log``."""
+    from ethd_tools.cli import find_executable
+    log_dir.mkdir(parents=True, exist_ok=True)
+    log = log_dir / f'{exe}.log'
+    with log.open('w') as f:
+        proc = subprocess.Popen([str(find_executable(pkg, exe)), *args], stdout=f,
+                                stderr=subprocess.STDOUT, env=env)
+    return NodeProcess(exe, proc, log)
+
+
+def wait_for_nodes(names: set[str], timeout: float) -> set[str]:
+    """Wait until the nodes ``names`` (without '/') are in the graph; the ones seen."""
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node('ethd_up_watch', context=ctx)
+    seen: set[str] = set()
+    try:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and seen != names:
+            time.sleep(0.1)
+            seen = names & {n for n, ns in node.get_node_names_and_namespaces() if ns == '/'}
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    return seen
+
+
+def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | None = None,
+       storage: str = 'mcap', timeout: float | None = None,
+       param_overrides: dict[str, dict[str, Any]] | None = None) -> Path:
+    """
+    Run scenario ``name`` through the graph; return ``DIR/<scenario>``.
+
+    :param param_overrides: extra parameters per node name (e.g. for tests).
+    :raises GraphError: a node failed to start or exited badly, or the run timed out.
+    """
+    scn = load_scenario(name, overrides or [])
+    d = Path(out) / scn.name
+    if d.exists():
+        shutil.rmtree(d)
+    logs = d / 'logs'
+    logs.mkdir(parents=True)
+    scen_file = d / 'scenario.yaml'
+    scen_file.write_text(yaml.safe_dump(scn.data, sort_keys=False))
+    params = node_parameters(scn, scen_file.resolve(), timing)
+    params['ethd_sim']['lockstep_wait_subscribers'] = 4  # estimator, env, controller, recorder
+    for node, extra in (param_overrides or {}).items():
+        params.setdefault(node, {}).update(extra)
+    pfile = d / 'params.yaml'
+    pfile.write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))
+    ros_args = ['--ros-args', '--params-file', str(pfile)]
+    env = dict(os.environ)
+    procs: list[NodeProcess] = []
+    budget = timeout if timeout is not None else 60.0 + scn.duration * (
+        40.0 if timing == 'lockstep' else 3.0)
+    try:
+        rec = start(*RECORDER, ['-o', str(d / 'bag'), '--storage', storage, '--scenario',
+                                str(scen_file), '--stamps',
+                                'header' if timing == 'lockstep' else 'receive'], logs, env)
+        procs.append(rec)
+        procs += [start(pkg, exe, ros_args, logs, env) for pkg, exe in GRAPH]
+        wanted = {'ethd_recorder', *(pkg for pkg, _ in GRAPH)}
+        seen = wait_for_nodes(wanted, 30.0)
+        _check_alive(procs)
+        if seen != wanted:
+            raise GraphError(f'nodes did not come up: {", ".join(sorted(wanted - seen))}')
+        sim = start(*SIM, ros_args, logs, env)
+        procs.append(sim)
+        t0 = time.monotonic()
+        while sim.proc.poll() is None:
+            if time.monotonic() - t0 > budget:
+                raise GraphError(f'{scn.name}: not done after {budget:.0f} s '
+                                 f'(sim log: {sim.tail(2)})')
+            _check_alive(procs[:-1])
+            time.sleep(0.1)
+        if sim.proc.returncode != 0:
+            raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
+        time.sleep(0.3)  # the last step's messages reach the recorder
+    finally:
+        codes = {p.name: p.stop() for p in reversed(procs)}
+    bad = {n: c for n, c in codes.items() if c != 0}
+    if bad:
+        raise GraphError('exited badly: ' + ', '.join(
+            f'{n} ({c}): {next(p for p in procs if p.name == n).tail(2)}' for n, c in bad.items()))
+    return d
+
+
+def _check_alive(procs: list[NodeProcess]) -> None:
+    for p in procs:
+        if p.proc.poll() is not None:
+            raise GraphError(f'{p.name} exited early with code {p.proc.returncode}: {p.tail()}')

@@ -1,0 +1,207 @@
+"""
+The ETHD recorder (``ros2 run ethd_tools record``, ``ethd bag record``): topics -> rosbag2.
+
+Subscribes (raw: the serialized bytes as received, no decode/re-encode) to the chosen topics,
+by default every ``/ethd/*`` topic, ``/joint_states`` and ``/clock`` as they appear, and writes
+them with :class:`SplitBagWriter` (mcap or sqlite3, optional splitting, ethd_msgs definitions
+stored). SIGINT and SIGTERM stop it cleanly: it keeps taking what is in flight for a moment,
+closes the bag and prints, per topic, the messages written and those it knows it missed (gaps
+in the ``seq`` field of ethd_msgs messages).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+import importlib
+import signal
+import struct
+import sys
+import time
+from typing import Any
+
+from ethd_tools.bag_split import SplitBagWriter
+
+DEFAULT_TOPICS = ('/joint_states', '/clock')
+DEFAULT_PREFIX = '/ethd/'
+#: ethd_msgs types whose CDR starts with a Header followed by ``uint32 seq``.
+SEQ_TYPES = {'ethd_msgs/msg/ProximityScan', 'ethd_msgs/msg/FingerState',
+             'ethd_msgs/msg/ContactState', 'ethd_msgs/msg/ControllerState',
+             'ethd_msgs/msg/FingerTruth'}
+#: Types whose CDR starts with a builtin_interfaces/Time (Header.stamp or Clock.clock).
+STAMPED_TYPES = SEQ_TYPES | {'sensor_msgs/msg/JointState', 'rosgraph_msgs/msg/Clock'}
+
+
+def header_stamp(data: bytes) -> int:
+    """Stamp (ns) of a CDR message that starts with a Time (after the 4-byte encapsulation)."""
+    sec, nsec = struct.unpack_from('<iI', data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+def header_seq(data: bytes) -> int:
+    """The ``uint32 seq`` right after a Header in a CDR message."""
+    (n,) = struct.unpack_from('<I', data, 12)
+    off = 16 + n
+    off = 4 + ((off - 4 + 3) & ~3)
+    (seq,) = struct.unpack_from('<I', data, off)
+    return seq
+
+
+@dataclass
+class TopicStats:
+    """Per-topic counters."""
+
+    msgtype: str
+    written: int = 0
+    missed: int = 0
+    last_seq: int | None = None
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """Command line of the recorder."""
+    ap = argparse.ArgumentParser(prog='record', description=__doc__.splitlines()[1])
+    ap.add_argument('-o', '--output', required=True, help='bag directory to create')
+    ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    ap.add_argument('--topics', nargs='+', metavar='TOPIC',
+                    help='topics to record (default: /ethd/*, /joint_states, /clock)')
+    ap.add_argument('--max-duration', type=float, default=0.0, metavar='S',
+                    help='split: seconds of messages per file (0: no split)')
+    ap.add_argument('--max-size', type=int, default=0, metavar='BYTES',
+                    help='split: bytes per file (0: no split)')
+    ap.add_argument('--stamps', choices=('receive', 'header'), default='receive',
+                    help='bag time of a message: receive time (like ros2 bag) or its header '
+                         'stamp (lockstep runs: sim time)')
+    ap.add_argument('--scenario', metavar='YAML',
+                    help="store this scenario file in the bag's custom data (ethd.scenario)")
+    ap.add_argument('--drain', type=float, default=0.5, metavar='S',
+                    help='after a stop signal, keep taking in-flight messages this long')
+    return ap.parse_args(argv)
+
+
+class Recorder:
+    """Subscriptions -> SplitBagWriter."""
+
+    def __init__(self, node: Any, args: argparse.Namespace) -> None:
+        """Open the bag and subscribe to the topics known so far."""
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+        from ethd_tools.typestore import typestore
+        custom = {}
+        if args.scenario:
+            with open(args.scenario) as f:
+                custom['ethd.scenario'] = f.read()
+        self.node = node
+        self.args = args
+        self.bag = SplitBagWriter(args.output, typestore(), args.storage, args.max_duration,
+                                  args.max_size, custom)
+        self.qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self.stats: dict[str, TopicStats] = {}
+        self.explicit = list(args.topics or [])
+        self.last_msg_wall = time.monotonic()
+        self._subs: list[Any] = []
+        # the project's own topics can be subscribed before anyone publishes them
+        from ethd_tools.bag_write import TOPICS
+        known = dict(TOPICS)
+        known['/clock'] = 'rosgraph_msgs/msg/Clock'
+        for topic, msgtype in known.items():
+            if self._wanted(topic):
+                self._subscribe(topic, msgtype)
+        self.discover()
+
+    def _wanted(self, topic: str) -> bool:
+        if self.explicit:
+            return topic in self.explicit
+        return topic.startswith(DEFAULT_PREFIX) or topic in DEFAULT_TOPICS
+
+    def discover(self) -> None:
+        """Subscribe to wanted topics that have appeared in the graph."""
+        for topic, types in self.node.get_topic_names_and_types():
+            if topic not in self.stats and self._wanted(topic) and types:
+                self._subscribe(topic, types[0])
+
+    def _subscribe(self, topic: str, msgtype: str) -> None:
+        pkg, _, name = msgtype.split('/')
+        try:
+            cls = getattr(importlib.import_module(f'{pkg}.msg'), name)
+        except (ImportError, AttributeError):
+            self.node.get_logger().warning(f'{topic}: type {msgtype} not importable, skipped')
+            self.stats[topic] = TopicStats(msgtype)
+            return
+        try:
+            self.bag.add_topic(topic, msgtype)
+        except Exception as exc:  # rosbags lacks the definition of an outside type
+            self.node.get_logger().warning(f'{topic}: cannot record {msgtype} ({exc})')
+            self.stats[topic] = TopicStats(msgtype)
+            return
+        st = self.stats[topic] = TopicStats(msgtype)
+        by_header = self.args.stamps == 'header' and msgtype in STAMPED_TYPES
+        has_seq = msgtype in SEQ_TYPES
+        clock = self.node.get_clock()
+
+        def on_msg(data: bytes) -> None:
+            stamp = header_stamp(data) if by_header else clock.now().nanoseconds
+            self.bag.write(topic, stamp, data)
+            st.written += 1
+            if has_seq:
+                seq = header_seq(data)
+                if st.last_seq is not None and seq > st.last_seq + 1:
+                    st.missed += seq - st.last_seq - 1
+                st.last_seq = seq
+            self.last_msg_wall = time.monotonic()
+
+        self._subs.append(self.node.create_subscription(cls, topic, on_msg, self.qos, raw=True))
+
+    def close(self) -> None:
+        """Close the bag; print the summary."""
+        self.bag.close()
+        print(f'recorded {self.bag.path}:')
+        for topic in sorted(self.stats):
+            s = self.stats[topic]
+            print(f'  {topic:28s} {s.written:8d} written  {s.missed:6d} missed  ({s.msgtype})')
+        sys.stdout.flush()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the recorder until SIGINT/SIGTERM."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.utilities import remove_ros_args
+
+    raw = sys.argv if argv is None else ['record', *argv]
+    args = parse_args(remove_ros_args(raw)[1:])
+    stop = {'signal': None}
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop['signal'] = signum
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    rclpy.init(args=raw, signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node('ethd_recorder')
+    try:
+        try:
+            rec = Recorder(node, args)
+        except (FileExistsError, OSError, ValueError) as exc:
+            print(f'record: error: {exc}', file=sys.stderr)
+            return 2
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        node.create_timer(0.5, rec.discover)
+        node.get_logger().info(f'recording to {args.output}')
+        while stop['signal'] is None:
+            ex.spin_once(timeout_sec=0.1)
+        end = time.monotonic() + max(args.drain, 0.0)
+        rec.last_msg_wall = time.monotonic()
+        while time.monotonic() < end and time.monotonic() - rec.last_msg_wall < 0.2:
+            ex.spin_once(timeout_sec=0.02)
+        rec.close()
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def entry() -> None:
+    """Console-script entry point."""
+    sys.exit(main())
