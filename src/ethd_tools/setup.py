@@ -27,6 +27,7 @@ setup(
         'console_scripts': [
             'ethd = ethd_tools.cli:main',
             'record = ethd_tools.recorder:entry',
+            'play = ethd_tools.player:entry',
         ],
     },
 )

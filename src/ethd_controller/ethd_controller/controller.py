@@ -152,18 +152,21 @@ class Controller:
         """Compute one tick's torques."""
         p = self.params
         nan2 = (math.nan, math.nan)
-        if not _finite(*inp.q, *inp.dq):
-            return self._zero(STATUS_INVALID, 'joint state holds NaN/inf', nan2, nan2)
-        try:
-            ring, jac = fk_jacobian(self.geometry, inp.q[0], inp.q[1])
-        except KinematicsError as exc:
-            return self._zero(STATUS_INVALID, str(exc), nan2, nan2)
         stale = [name for name, age, lim in (
             ('joint_states', inp.joint_age, p.stale_timeout),
             ('finger', inp.finger_age, p.stale_timeout),
             ('contact', inp.contact_age, p.stale_timeout),
             ('proximity measurement', inp.measurement_age, p.measurement_timeout))
             if not (age <= lim)]
+        if stale and stale[0] == 'joint_states':
+            return self._zero(STATUS_STALE, 'stale or missing: ' + ', '.join(stale), nan2,
+                              inp.finger)
+        if not _finite(*inp.q, *inp.dq):
+            return self._zero(STATUS_INVALID, 'joint state holds NaN/inf', nan2, nan2)
+        try:
+            ring, jac = fk_jacobian(self.geometry, inp.q[0], inp.q[1])
+        except KinematicsError as exc:
+            return self._zero(STATUS_INVALID, str(exc), nan2, nan2)
         if stale:
             return self._zero(STATUS_STALE, 'stale or missing: ' + ', '.join(stale), ring,
                               inp.finger)

@@ -40,8 +40,8 @@ PARAMS = [
           "and wait for each step's torque", choices=('realtime', 'lockstep'), read_only=True),
     Param('torque_timeout', 0.05, 's, realtime: a torque command older than this is replaced '
           'by zero (drive watchdog)', lo=0.001, hi=10.0),
-    Param('lockstep_wait_subscribers', 3, 'lockstep: /joint_states subscribers to wait for '
-          'before step 0', lo=0, hi=100, read_only=True),
+    Param('wait_subscribers', 3, '/joint_states subscribers to wait for before step 0 (then '
+          '0.5 s more for the other matches)', lo=0, hi=100, read_only=True),
     Param('lockstep_retry', 1.0, 's, lockstep: re-send the current step when its torque has '
           'not come for this long', lo=0.01, hi=60.0),
     Param('exit_when_done', False, 'Stop the node when the scenario duration has been played'),
@@ -77,10 +77,9 @@ class SimNode(Node):
         self._torque_wall = -math.inf
         self._sent_wall = 0.0
         self._started = False
-        if self.lockstep:
-            self._wait_timer = self.create_timer(0.05, self._lockstep_start)
-        else:
-            self._t0 = time.monotonic()
+        self._start_wall = math.inf
+        self._wait_timer = self.create_timer(0.05, self._wait_and_start)
+        if not self.lockstep:
             self.create_timer(self.dt, self._realtime_tick)
         self.get_logger().info(
             f"scenario '{self.scn.name}' ({self.scn.duration:g} s), timing "
@@ -111,22 +110,32 @@ class SimNode(Node):
         if not self.done:
             self._publish()
 
-    # --- lockstep -----------------------------------------------------------------------------
-    def _lockstep_start(self) -> None:
-        if not self._started:
-            need = self.params['lockstep_wait_subscribers']
+    # --- start and lockstep -------------------------------------------------------------------
+    def _wait_and_start(self) -> None:
+        """Start once the graph is connected; in lockstep, re-send a step that got no torque."""
+        if self._start_wall == math.inf:
+            need = self.params['wait_subscribers']
             if (self.pub_js.get_subscription_count() < need
+                    or self.pub_truth.get_subscription_count() < 1
                     or self.count_publishers('/ethd/joint_torques') < 1):
+                self.get_logger().info(
+                    f'waiting for the graph: /joint_states has '
+                    f'{self.pub_js.get_subscription_count()}/{need} subscribers, '
+                    f"{self.count_publishers('/ethd/joint_torques')} torque publisher(s)",
+                    throttle_duration_sec=5.0)
+                return
+            self._start_wall = time.monotonic() + 0.5  # let the other matches settle
+            return
+        if not self._started:
+            if time.monotonic() < self._start_wall:
                 return
             self._started = True
-            self._start_wall = time.monotonic()
-            return
-        if self.k == 0 and self._sent_wall == 0.0:
-            if time.monotonic() - self._start_wall < 0.5:  # let late matches settle
-                return
+            self.get_logger().info('graph connected: starting')
+            self._t0 = time.monotonic()
             self._publish()
             return
-        if not self.done and time.monotonic() - self._sent_wall > self.params['lockstep_retry']:
+        silent = time.monotonic() - self._sent_wall
+        if self.lockstep and not self.done and silent > self.params['lockstep_retry']:
             self.retries += 1
             self.get_logger().warning(f'no torque for step {self.k} after '
                                       f"{self.params['lockstep_retry']} s: re-sending it",
@@ -135,7 +144,7 @@ class SimNode(Node):
 
     # --- realtime -----------------------------------------------------------------------------
     def _realtime_tick(self) -> None:
-        if self.done:
+        if self.done or not self._started:
             return
         due = int((time.monotonic() - self._t0) / self.dt)
         behind = due - self.k

@@ -77,6 +77,34 @@ def bag_info(path: str | Path) -> tuple[float, dict[str, tuple[str, int]]]:
         reader.close()
 
 
+def load_messages(path: str | Path, topics: list[str] | None = None
+                  ) -> tuple[list[tuple[str, int, bytes]], dict[str, str]]:
+    """
+    Every message of a bag, serialized, in bag-time order: [(topic, ns, data)], topic -> type.
+
+    :raises BagError: unreadable, truncated or corrupted bag; a requested topic absent.
+    """
+    path = Path(path)
+    reader = _reader(path)
+    try:
+        have = {c.topic: c.msgtype for c in reader.connections}
+        if topics:
+            absent = [t for t in topics if t not in have]
+            if absent:
+                raise BagError(f'{path}: no topic(s) {", ".join(absent)} '
+                               f'(has: {", ".join(sorted(have))})')
+            have = {t: have[t] for t in topics}
+        conns = [c for c in reader.connections if c.topic in have]
+        try:
+            msgs = [(c.topic, ts, bytes(raw)) for c, ts, raw in reader.messages(conns)]
+        except Exception as exc:
+            raise BagError(f'{path}: truncated or corrupted ({type(exc).__name__}: '
+                           f'{str(exc).splitlines()[0] if str(exc) else "no detail"})') from None
+        return msgs, have
+    finally:
+        reader.close()
+
+
 def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
     """Topic -> (type, message count) of a bag."""
     return bag_info(path)[1]
@@ -156,7 +184,8 @@ def read_recording(path: str | Path) -> Recording:
     ticks = sorted(rows['/ethd/controller_state'])
     if not ticks:
         raise BagError(f'{path}: /ethd/controller_state holds no messages')
-    cols: dict[str, np.ndarray] = {'t': np.array(ticks)}
+    t0 = ticks[0]  # times relative to the first tick (real-time bags carry wall-clock stamps)
+    cols: dict[str, np.ndarray] = {'t': np.array(ticks) - t0}
     layout = {
         '/ethd/controller_state': ('status', 'beta', 'switch_gain', 'd_f', 'd_r', 'dx_x',
                                    'dx_y', 'ft_x', 'ft_y', 'fe_x', 'fe_y', 'ring_x', 'ring_y',
@@ -181,5 +210,5 @@ def read_recording(path: str | Path) -> Recording:
         arr = np.array(data, dtype=float)
         for i, name in enumerate(names):
             cols[name] = arr[:, i]
-    return Recording(path, cols, scen, counts, modes, np.array(scans_t),
+    return Recording(path, cols, scen, counts, modes, np.array(scans_t) - t0,
                      np.array(scans_c) if scans_c else np.zeros((0, 16)), angles)

@@ -1,9 +1,11 @@
 """
 The ``ethd`` command line (pip-only install stand-in for ``ros2 run`` / ``ros2 bag``).
 
-    ethd experiment --headless (--all | SCENARIO...) --out DIR [--set key=value ...]
-    ethd analyze BAG... [--out DIR]
-    ethd bag info BAG
+    ethd experiment [--headless|--lockstep|--realtime] (--all | SCENARIO...) --out DIR
+    ethd up SCENARIO [--lockstep|--realtime] --out DIR [--set key=value ...]
+    ethd param get|set|list|describe|dump NODE [NAME [VALUE]]
+    ethd analyze BAG... [--out DIR] [--rerun key=value ...]
+    ethd bag info BAG | ethd bag record -o BAG ... | ethd bag play BAG ...
     ethd run PKG EXE [args...]
     ethd smoke
     ethd bench
@@ -22,31 +24,59 @@ from ethd_device.errors import EthdError
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from ethd_sim.scenario import PAPER_SCENARIOS
-    from ethd_tools.experiment import comparison, metrics_table, run_headless
-    if not args.headless:
-        print('ethd experiment: graph runs are not available yet; use --headless',
-              file=sys.stderr)
-        return 2
+    from ethd_tools.experiment import (
+        comparison,
+        graph_vs_headless,
+        metrics_table,
+        run_graph,
+        run_headless,
+    )
     names = list(PAPER_SCENARIOS) if args.all else args.scenario
     if not names:
         print('ethd experiment: give --all or at least one SCENARIO', file=sys.stderr)
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results, recs = [], []
+    results, recs, checks = [], [], []
+    how = 'headless' if args.headless else ('realtime' if args.realtime else 'lockstep')
     for name in names:
-        metrics, rec, sim_s = run_headless(name, out, args.set, args.storage)
+        if args.headless:
+            metrics, rec, wall = run_headless(name, out, args.set, args.storage)
+        else:
+            metrics, rec, wall = run_graph(name, out, args.set, args.storage, how)
+            if args.compare_headless:
+                checks.append(graph_vs_headless(rec, name, args.set))
         results.append(metrics)
         recs.append((metrics['scenario'], rec))
-        print(f"{metrics['scenario']}: simulated {metrics['duration_s']:.2f} s in {sim_s:.2f} s "
-              f'-> {out / metrics["scenario"]}')
+        print(f"{metrics['scenario']}: {how}, {metrics['duration_s']:.2f} s simulated in "
+              f'{wall:.1f} s -> {out / metrics["scenario"]}', flush=True)
     table = metrics_table(results)
     (out / 'metrics_table.md').write_text(table + '\n')
     comparison(recs, out / 'comparison.png')
     if args.all or len(names) > 1:
         print()
         print(table)
+    if checks:
+        text = '\n'.join(checks)
+        (out / 'graph_vs_headless.md').write_text(text + '\n')
+        print()
+        print(text)
     return 0
+
+
+def _cmd_up(args: argparse.Namespace) -> int:
+    from ethd_tools.experiment import run_graph
+    timing = 'realtime' if args.realtime else 'lockstep'
+    metrics, _rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
+                                    timing)
+    print(f"{metrics['scenario']}: {timing}, {metrics['duration_s']:.2f} s simulated in "
+          f"{wall:.1f} s -> {Path(args.out) / metrics['scenario']}")
+    return 0
+
+
+def _cmd_param(args: argparse.Namespace) -> int:
+    from ethd_tools.param_client import run
+    return run(args.action, args.node, args.rest, args.timeout)
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
@@ -70,13 +100,23 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def _cmd_bag(args: argparse.Namespace) -> int:
+    if args.bag_cmd == 'record':
+        from ethd_tools.recorder import main as record
+        return record(args.rest)
+    if args.bag_cmd == 'play':
+        from ethd_tools.player import main as play
+        return play(args.rest)
     from ethd_tools.bag_read import bag_info
-    duration, topics = bag_info(args.bag)
-    print(f'bag: {args.bag}')
+    if len(args.rest) != 1:
+        print('ethd bag info BAG', file=sys.stderr)
+        return 2
+    bag = args.rest[0]
+    duration, topics = bag_info(bag)
+    print(f'bag: {bag}')
     print(f'duration: {duration:.3f} s   messages: {sum(c for _, c in topics.values())}')
     for topic, (typ, cnt) in sorted(topics.items()):
         rate = cnt / duration if duration > 0 else float('nan')
-        print(f'  {topic:28s} {typ:34s} {cnt:8d} msgs  {rate:8.1f} Hz')
+        print(f'  {topic:28s} {typ:36s} {cnt:8d} msgs  {rate:8.1f} Hz')
     return 0
 
 
@@ -114,21 +154,42 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='ethd', description='ETHD control stack tools')
     sub = p.add_subparsers(dest='cmd', required=True)
     e = sub.add_parser('experiment', help="run scenarios (the paper's Figs 9-12)")
-    e.add_argument('--headless', action='store_true', help='run the cores in one process')
+    mode = e.add_mutually_exclusive_group()
+    mode.add_argument('--headless', action='store_true', help='run the cores in one process')
+    mode.add_argument('--lockstep', action='store_true',
+                      help='through the node graph on sim time (default)')
+    mode.add_argument('--realtime', action='store_true', help='through the graph, wall clock')
     e.add_argument('--all', action='store_true', help='the four paper scenarios')
     e.add_argument('scenario', nargs='*', help='scenario names or YAML files')
     e.add_argument('--out', required=True, help='output directory')
     e.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                    help='override a scenario value (dotted key), repeatable')
     e.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    e.add_argument('--compare-headless', action='store_true',
+                   help='also run headless and report the largest differences')
     e.set_defaults(func=_cmd_experiment)
+    u = sub.add_parser('up', help='run one scenario through the node graph and record it')
+    u.add_argument('scenario')
+    um = u.add_mutually_exclusive_group()
+    um.add_argument('--lockstep', action='store_true', help='sim time, step by step (default)')
+    um.add_argument('--realtime', action='store_true', help='wall clock')
+    u.add_argument('--out', required=True, help='output directory')
+    u.add_argument('--set', action='append', default=[], metavar='KEY=VALUE')
+    u.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    u.set_defaults(func=_cmd_up)
+    pa = sub.add_parser('param', help='get/set/list/describe/dump parameters of a node')
+    pa.add_argument('action', choices=('get', 'set', 'list', 'describe', 'dump'))
+    pa.add_argument('node')
+    pa.add_argument('rest', nargs='*')
+    pa.add_argument('--timeout', type=float, default=5.0)
+    pa.set_defaults(func=_cmd_param)
     a = sub.add_parser('analyze', help='metrics and figures from bags')
     a.add_argument('bag', nargs='+')
     a.add_argument('--out', default='analysis')
     a.set_defaults(func=_cmd_analyze)
-    b = sub.add_parser('bag', help='bag tools')
-    b.add_argument('bag_cmd', choices=('info',))
-    b.add_argument('bag')
+    b = sub.add_parser('bag', help='bag tools: info BAG | record ARGS | play ARGS')
+    b.add_argument('bag_cmd', choices=('info', 'record', 'play'))
+    b.add_argument('rest', nargs=argparse.REMAINDER)
     b.set_defaults(func=_cmd_bag)
     r = sub.add_parser('run', help='run a package executable (like ros2 run)')
     r.add_argument('pkg')

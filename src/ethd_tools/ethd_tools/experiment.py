@@ -9,6 +9,8 @@ import shutil
 import time
 from typing import Any
 
+import numpy as np
+
 from ethd_sim.headless import run
 from ethd_sim.scenario import load_scenario
 from ethd_tools.bag_read import Recording, read_recording
@@ -52,6 +54,46 @@ def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mca
     rec = read_recording(out_dir / 'bag')
     metrics = analyse_recording(rec, out_dir, scn.name)
     return metrics, rec, sim_s
+
+
+def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
+              timing: str = 'lockstep') -> tuple[dict[str, Any], Recording, float]:
+    """
+    Play one scenario through the node graph (``ethd up``), analyse its bag.
+
+    :return: metrics, the recording, wall time of the whole run (s).
+    """
+    from ethd_tools.graph_run import up
+    t0 = time.perf_counter()
+    d = up(name, out, timing, overrides, storage)
+    wall = time.perf_counter() - t0
+    rec = read_recording(d / 'bag')
+    metrics = analyse_recording(rec, d, d.name)
+    return metrics, rec, wall
+
+
+#: Columns compared between a graph run and the headless run (m: positions; N.m: torques).
+COMPARED = (('ring_x', 'ring_y'), ('true_x', 'true_y'), ('f_x', 'f_y'))
+
+
+def graph_vs_headless(rec: Recording, name: str, overrides: list[str]) -> str:
+    """One line: the largest step-by-step differences of a graph run from the headless run."""
+    log = run(load_scenario(name, overrides))
+    t = rec.columns['t']
+    ht = log.ticks['t']
+    n = min(len(t), len(ht))
+    parts = [f'{log.scenario.name}: {len(t)} graph steps, {len(ht)} headless;']
+    worst = 0.0
+    for cx, cy in COMPARED:
+        d = np.hypot(rec.columns[cx][:n] - log.ticks[cx][:n],
+                     rec.columns[cy][:n] - log.ticks[cy][:n])
+        m = float(np.nanmax(d)) if n else math.nan
+        worst = max(worst, m)
+        parts.append(f'max |{cx[:-2]}| diff {m * 1e3:.6f} mm;')
+    tau = float(np.nanmax(np.abs(rec.columns['tau1'][:n] - log.ticks['tau1'][:n])))
+    parts.append(f'max |tau1| diff {tau:.3g} N.m;')
+    parts.append('MATCH (< 0.05 mm)' if worst < 5e-5 and len(t) == len(ht) else 'DIFFERENT')
+    return ' '.join(parts)
 
 
 TABLE_ROWS = (

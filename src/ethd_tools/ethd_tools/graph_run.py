@@ -110,7 +110,7 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
     scen_file = d / 'scenario.yaml'
     scen_file.write_text(yaml.safe_dump(scn.data, sort_keys=False))
     params = node_parameters(scn, scen_file.resolve(), timing)
-    params['ethd_sim']['lockstep_wait_subscribers'] = 4  # estimator, env, controller, recorder
+    params['ethd_sim']['wait_subscribers'] = 4  # estimator, env, controller, recorder
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
     pfile = d / 'params.yaml'
@@ -126,11 +126,7 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
                                 'header' if timing == 'lockstep' else 'receive'], logs, env)
         procs.append(rec)
         procs += [start(pkg, exe, ros_args, logs, env) for pkg, exe in GRAPH]
-        wanted = {'ethd_recorder', *(pkg for pkg, _ in GRAPH)}
-        seen = wait_for_nodes(wanted, 30.0)
-        _check_alive(procs)
-        if seen != wanted:
-            raise GraphError(f'nodes did not come up: {", ".join(sorted(wanted - seen))}')
+        # the sim starts with the others: it waits for its subscribers before step 0
         sim = start(*SIM, ros_args, logs, env)
         procs.append(sim)
         t0 = time.monotonic()
@@ -139,7 +135,7 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
                 raise GraphError(f'{scn.name}: not done after {budget:.0f} s '
                                  f'(sim log: {sim.tail(2)})')
             _check_alive(procs[:-1])
-            time.sleep(0.1)
+            time.sleep(0.05)
         if sim.proc.returncode != 0:
             raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
         time.sleep(0.3)  # the last step's messages reach the recorder

@@ -4,9 +4,10 @@ The /ethd_virtual_env node: distances and normals of the finger's and the ring's
 Subscribes ``/ethd/finger`` (estimated finger centre), ``/joint_states`` (ring centre by forward
 kinematics) and ``/ethd/controller_state`` (forces, for the markers only). Publishes
 ``/ethd/contact`` once per finger estimate, stamped like it, and ``/ethd/markers`` at
-``marker_rate`` Hz. The scene comes from ``scene_file`` (a scene YAML, or a scenario YAML's
-``scene`` section); setting ``scene_file`` at run time loads the new file, and a file that does
-not load is refused with the reason, keeping the old scene.
+``marker_rate`` Hz (of wall time; in lockstep of sim time). The scene comes from
+``scene_file`` (a scene YAML, or a scenario YAML's ``scene`` section); setting ``scene_file``
+at run time loads the new file, and a file that does not load is refused with the reason,
+keeping the old scene.
 """
 
 from __future__ import annotations
@@ -89,7 +90,9 @@ class VirtualEnvNode(Node):
             self.pub_markers = self.create_publisher(MarkerArray, '/ethd/markers', marker_qos())
             self.create_subscription(ControllerState, '/ethd/controller_state', self._on_state,
                                      stream_qos(self.lockstep))
-            self.create_timer(1.0 / p['marker_rate'], self._markers)
+            if not self.lockstep:  # lockstep: every 1/marker_rate s of sim time, in _publish
+                self.create_timer(1.0 / p['marker_rate'], self._markers)
+        self._next_marker = 0
         self.get_logger().info(f'scene: {len(self.scene.objects)} object(s) '
                                f"({', '.join(o.id for o in self.scene.objects)})")
 
@@ -164,6 +167,9 @@ class VirtualEnvNode(Node):
         self._last = msg
         self._finger, self._ring_drawn, self._stamp = finger, ring, stamp
         self.seq += 1
+        if self.lockstep and p['marker_rate'] > 0 and stamp >= self._next_marker:
+            self._markers()
+            self._next_marker = stamp + int(1e9 / p['marker_rate'])
 
     def _markers(self) -> None:
         self.pub_markers.publish(state_markers(
