@@ -21,11 +21,6 @@ import math
 import time
 from typing import Any
 
-from ethd_ros.node_main import run_node
-from ethd_ros.params import NodeParams, Param
-from ethd_ros.qos import stream_qos
-from ethd_ros.stamps import from_ns, point, to_ns, vec
-from ethd_ros.tick_gate import TickGate
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -39,6 +34,11 @@ from ethd_controller.controller import (
 )
 from ethd_device.device import CONTROL_RATE
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
+from ethd_ros.node_main import run_node
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import stream_qos
+from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.tick_gate import TickGate
 
 JOINT_NAMES = ['joint1', 'joint2']
 D = ControllerParams()

@@ -15,11 +15,6 @@ from collections import deque
 import math
 import time
 
-from ethd_ros.node_main import run_node
-from ethd_ros.params import NodeParams, Param
-from ethd_ros.qos import stream_qos
-from ethd_ros.stamps import from_ns, point, to_ns, vec
-from ethd_ros.tick_gate import TickGate
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -30,6 +25,11 @@ from ethd_device.five_bar import fk
 from ethd_estimator.estimator import EstimatorConfig, FingerEstimate, FingerEstimator, Scan
 from ethd_msgs.msg import FingerState, ProximityScan
 from ethd_ring_driver.sensor_model import scan_due
+from ethd_ros.node_main import run_node
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import stream_qos
+from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.tick_gate import TickGate
 
 METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.METHOD_CIRCLE_FIT}
 

@@ -44,6 +44,11 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError as exc:
+        # A SIGINT that lands while rclpy's C++ layer converts a message surfaces as this
+        # RuntimeError instead of KeyboardInterrupt; it is a stop, not a failure.
+        if 'Unable to convert call argument' not in str(exc) and rclpy.ok():
+            raise
     except EthdError as exc:
         print(f'error: {exc}', file=sys.stderr)
         code = 2

@@ -17,10 +17,6 @@ import math
 import time
 from typing import Any
 
-from ethd_ros.node_main import run_node
-from ethd_ros.params import NodeParams, Param
-from ethd_ros.qos import clock_qos, stream_qos
-from ethd_ros.stamps import from_ns, point, step_stamp, to_ns, vec
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -28,6 +24,10 @@ from sensor_msgs.msg import JointState
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_msgs.msg import FingerTruth
+from ethd_ros.node_main import run_node
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import clock_qos, stream_qos
+from ethd_ros.stamps import from_ns, point, step_stamp, to_ns, vec
 from ethd_sim.physics import Physics, SimOutput
 from ethd_sim.scenario import load_scenario
 

@@ -72,28 +72,39 @@ def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
     return metrics, rec, wall
 
 
-#: Columns compared between a graph run and the headless run (m: positions; N.m: torques).
+#: Position pairs compared between a graph run and the headless run (m).
 COMPARED = (('ring_x', 'ring_y'), ('true_x', 'true_y'), ('f_x', 'f_y'))
+MATCH_TOLERANCE = 5e-5  # m: issue 4's 0.05 mm
+
+
+def compare_runs(rec: Recording, ref: dict[str, np.ndarray]) -> dict[str, Any]:
+    """
+    Largest step-by-step differences between two runs' columns (graph bag vs headless log).
+
+    :return: steps of each, max distance (m) per compared position, max |torque| difference.
+    """
+    t, rt = rec.columns['t'], ref['t']
+    n = min(len(t), len(rt))
+    out: dict[str, Any] = {'steps': len(t), 'steps_ref': len(rt)}
+    for cx, cy in COMPARED:
+        d = np.hypot(rec.columns[cx][:n] - ref[cx][:n], rec.columns[cy][:n] - ref[cy][:n])
+        out[f'max_{cx[:-2]}_m'] = float(np.nanmax(d)) if n else math.nan
+    out['max_tau_nm'] = float(max(np.nanmax(np.abs(rec.columns[c][:n] - ref[c][:n]))
+                                  for c in ('tau1', 'tau2'))) if n else math.nan
+    worst = max(out[f'max_{cx[:-2]}_m'] for cx, _ in COMPARED)
+    out['match'] = bool(len(t) == len(rt) and worst < MATCH_TOLERANCE)
+    return out
 
 
 def graph_vs_headless(rec: Recording, name: str, overrides: list[str]) -> str:
-    """One line: the largest step-by-step differences of a graph run from the headless run."""
+    """One line: how far a graph run is from the headless run of the same scenario."""
     log = run(load_scenario(name, overrides))
-    t = rec.columns['t']
-    ht = log.ticks['t']
-    n = min(len(t), len(ht))
-    parts = [f'{log.scenario.name}: {len(t)} graph steps, {len(ht)} headless;']
-    worst = 0.0
-    for cx, cy in COMPARED:
-        d = np.hypot(rec.columns[cx][:n] - log.ticks[cx][:n],
-                     rec.columns[cy][:n] - log.ticks[cy][:n])
-        m = float(np.nanmax(d)) if n else math.nan
-        worst = max(worst, m)
-        parts.append(f'max |{cx[:-2]}| diff {m * 1e3:.6f} mm;')
-    tau = float(np.nanmax(np.abs(rec.columns['tau1'][:n] - log.ticks['tau1'][:n])))
-    parts.append(f'max |tau1| diff {tau:.3g} N.m;')
-    parts.append('MATCH (< 0.05 mm)' if worst < 5e-5 and len(t) == len(ht) else 'DIFFERENT')
-    return ' '.join(parts)
+    c = compare_runs(rec, log.ticks)
+    return (f"{log.scenario.name}: {c['steps']} graph steps, {c['steps_ref']} headless; max "
+            f"difference ring {c['max_ring_m'] * 1e3:.6f} mm, true finger "
+            f"{c['max_true_m'] * 1e3:.6f} mm, estimated finger {c['max_f_m'] * 1e3:.6f} mm, "
+            f"torque {c['max_tau_nm']:.3g} N.m: "
+            f"{'MATCH (< 0.05 mm)' if c['match'] else 'DIFFERENT'}")
 
 
 TABLE_ROWS = (

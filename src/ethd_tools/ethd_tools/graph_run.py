@@ -11,7 +11,6 @@ rest with SIGINT, and analyses the bag as the headless runner does: the director
 from __future__ import annotations
 
 from dataclasses import dataclass
-import os
 from pathlib import Path
 import shutil
 import signal
@@ -92,43 +91,77 @@ def wait_for_nodes(names: set[str], timeout: float) -> set[str]:
     return seen
 
 
-def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | None = None,
-       storage: str = 'mcap', timeout: float | None = None,
-       param_overrides: dict[str, dict[str, Any]] | None = None) -> Path:
+def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
+            param_overrides: dict[str, dict[str, Any]] | None = None,
+            record: bool = True) -> tuple[Any, Path]:
     """
-    Run scenario ``name`` through the graph; return ``DIR/<scenario>``.
+    Write ``DIR/<scenario>/{scenario.yaml, params.yaml}`` for a graph run.
 
-    :param param_overrides: extra parameters per node name (e.g. for tests).
-    :raises GraphError: a node failed to start or exited badly, or the run timed out.
+    :param record: a recorder will run (the sim waits for its subscription too).
+
+    :return: the scenario and its run directory.
     """
     scn = load_scenario(name, overrides or [])
     d = Path(out) / scn.name
     if d.exists():
         shutil.rmtree(d)
-    logs = d / 'logs'
-    logs.mkdir(parents=True)
+    (d / 'logs').mkdir(parents=True)
     scen_file = d / 'scenario.yaml'
     scen_file.write_text(yaml.safe_dump(scn.data, sort_keys=False))
     params = node_parameters(scn, scen_file.resolve(), timing)
-    params['ethd_sim']['wait_subscribers'] = 4  # estimator, env, controller, recorder
+    # /joint_states subscribers before step 0: estimator, env, controller (+ recorder)
+    params['ethd_sim']['wait_subscribers'] = 4 if record else 3
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
-    pfile = d / 'params.yaml'
-    pfile.write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))
-    ros_args = ['--ros-args', '--params-file', str(pfile)]
-    env = dict(os.environ)
+    (d / 'params.yaml').write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))
+    return scn, d
+
+
+def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
+                env: dict[str, str] | None = None) -> list[NodeProcess]:
+    """
+    Start the recorder (optional), the four nodes and the sim, all at once.
+
+    The sim waits for its subscribers before step 0. Returns the processes, the sim last.
+    """
+    ros_args = ['--ros-args', '--params-file', str(d / 'params.yaml')]
+    logs = d / 'logs'
     procs: list[NodeProcess] = []
+    try:
+        if record:
+            procs.append(start(*RECORDER, [
+                '-o', str(d / 'bag'), '--storage', storage, '--scenario',
+                str(d / 'scenario.yaml'), '--stamps',
+                'header' if timing == 'lockstep' else 'receive'], logs, env))
+        procs += [start(pkg, exe, ros_args, logs, env) for pkg, exe in GRAPH]
+        procs.append(start(*SIM, ros_args, logs, env))
+    except BaseException:
+        stop_all(procs)
+        raise
+    return procs
+
+
+def stop_all(procs: list[NodeProcess]) -> dict[str, int]:
+    """SIGINT every process (last started first); their exit codes."""
+    return {p.name: p.stop() for p in reversed(procs)}
+
+
+def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | None = None,
+       storage: str = 'mcap', timeout: float | None = None,
+       param_overrides: dict[str, dict[str, Any]] | None = None,
+       env: dict[str, str] | None = None) -> Path:
+    """
+    Run scenario ``name`` through the graph, recorded; return ``DIR/<scenario>``.
+
+    :param param_overrides: extra parameters per node name.
+    :raises GraphError: a node failed to start or exited badly, or the run timed out.
+    """
+    scn, d = prepare(name, out, timing, overrides, param_overrides)
     budget = timeout if timeout is not None else 60.0 + scn.duration * (
         40.0 if timing == 'lockstep' else 3.0)
+    procs = start_graph(d, timing, storage, True, env)
+    sim = procs[-1]
     try:
-        rec = start(*RECORDER, ['-o', str(d / 'bag'), '--storage', storage, '--scenario',
-                                str(scen_file), '--stamps',
-                                'header' if timing == 'lockstep' else 'receive'], logs, env)
-        procs.append(rec)
-        procs += [start(pkg, exe, ros_args, logs, env) for pkg, exe in GRAPH]
-        # the sim starts with the others: it waits for its subscribers before step 0
-        sim = start(*SIM, ros_args, logs, env)
-        procs.append(sim)
         t0 = time.monotonic()
         while sim.proc.poll() is None:
             if time.monotonic() - t0 > budget:
@@ -140,7 +173,7 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
             raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
         time.sleep(0.3)  # the last step's messages reach the recorder
     finally:
-        codes = {p.name: p.stop() for p in reversed(procs)}
+        codes = stop_all(procs)
     bad = {n: c for n, c in codes.items() if c != 0}
     if bad:
         raise GraphError('exited badly: ' + ', '.join(

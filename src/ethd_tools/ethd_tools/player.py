@@ -55,9 +55,10 @@ def _remaps(items: list[str]) -> dict[str, str]:
 
 def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str, int]:
     """Publish the bag; the messages published per (output) topic."""
-    from ethd_ros.stamps import from_ns
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
+
+    from ethd_ros.stamps import from_ns
     remap = _remaps(args.remap)
     msgs, types = load_messages(args.bag, args.topics)
     if not msgs:

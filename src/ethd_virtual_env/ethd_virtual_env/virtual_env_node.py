@@ -16,11 +16,6 @@ import math
 from pathlib import Path
 import time
 
-from ethd_ros.node_main import run_node
-from ethd_ros.params import NodeParams, Param
-from ethd_ros.qos import marker_qos, stream_qos
-from ethd_ros.stamps import from_ns, point, to_ns, vec
-from ethd_ros.tick_gate import TickGate
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
@@ -30,6 +25,11 @@ from ethd_device.errors import KinematicsError
 from ethd_device.five_bar import fk
 from ethd_device.paths import package_data
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
+from ethd_ros.node_main import run_node
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import marker_qos, stream_qos
+from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.tick_gate import TickGate
 from ethd_virtual_env.markers import state_markers
 from ethd_virtual_env.scene import Scene, load_scene
 

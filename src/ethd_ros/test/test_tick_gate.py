@@ -1,0 +1,51 @@
+"""The lockstep tick gate: complete ticks in stamp order, timeouts, re-sent and late inputs."""
+
+import pytest
+
+from ethd_ros.tick_gate import TickGate
+
+
+def test_tick_released_only_when_every_input_is_in():
+    g = TickGate(timeout=0.5)
+    assert g.open(1000, {'finger', 'contact'}, now=0.0) == 'new'
+    g.put('joints', 1000, 'q')
+    g.put('finger', 1000, 'f')
+    assert g.pop(0.01) == []
+    g.put('contact', 1000, 'c')
+    (tick,) = g.pop(0.02)
+    assert tick.stamp == 1000 and tick.missing == ()
+    assert tick.inputs == {'joints': 'q', 'finger': 'f', 'contact': 'c'}
+
+
+def test_inputs_may_arrive_before_the_tick_opens_and_order_is_kept():
+    g = TickGate(timeout=0.5)
+    g.put('finger', 2000, 'f2')      # early input of a later tick
+    g.open(1000, {'finger'}, 0.0)
+    g.open(2000, {'finger'}, 0.0)
+    assert g.pop(0.0) == []          # tick 1000 blocks tick 2000
+    g.put('finger', 1000, 'f1')
+    assert [t.stamp for t in g.pop(0.0)] == [1000, 2000]
+
+
+def test_missing_input_times_out_and_is_named():
+    g = TickGate(timeout=0.5)
+    g.open(1000, {'finger'}, now=10.0)
+    assert g.pop(10.4) == []
+    (tick,) = g.pop(10.6)
+    assert tick.missing == ('finger',)
+    assert g.timed_out == 1
+
+
+def test_resent_tick_is_a_duplicate_and_late_inputs_are_dropped():
+    g = TickGate(timeout=0.5)
+    g.open(1000, set(), 0.0)
+    assert len(g.pop(0.0)) == 1
+    assert g.open(1000, set(), 0.1) == 'duplicate'
+    assert g.put('finger', 1000, 'late') is False
+    assert g.late == 1
+    assert g.pop(1.0) == []
+
+
+def test_timeout_must_be_positive():
+    with pytest.raises(ValueError):
+        TickGate(timeout=0.0)

@@ -1,0 +1,222 @@
+"""
+The live node graph: separate processes over DDS, parameters through the real services.
+
+- lockstep: every topic at its rate (sim time), control_mode flipped both ways from this
+  process, bad parameter values refused with a reason, one node stopped by SIGINT while the
+  others keep running and later stop cleanly;
+- real time: the estimator stopped mid-run gives zero torque within the staleness limit, and
+  control comes back when it is restarted.
+"""
+
+import contextlib
+import math
+import signal
+import threading
+import time
+
+import pytest
+import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from ethd_msgs.msg import ContactState, ControllerState, FingerState, FingerTruth, ProximityScan
+from ethd_tools.graph_run import prepare, start, start_graph, stop_all
+from ethd_tools.param_client import ParamClient
+
+TOPICS = {'/ethd/proximity': (ProximityScan, 300.0), '/ethd/finger': (FingerState, 1000.0),
+          '/ethd/contact': (ContactState, 1000.0),
+          '/ethd/controller_state': (ControllerState, 1000.0),
+          '/ethd/joint_torques': (JointState, 1000.0), '/joint_states': (JointState, 1000.0),
+          '/ethd/finger_truth': (FingerTruth, 1000.0), '/clock': (Clock, 1000.0)}
+
+
+def _stamp(msg):
+    s = msg.clock if isinstance(msg, Clock) else msg.header.stamp
+    return s.sec + s.nanosec * 1e-9
+
+
+class Observer:
+    """A node in the test process recording (stamp, message) per topic."""
+
+    def __init__(self, name, topics=tuple(TOPICS)):
+        self.node = rclpy.create_node(name)
+        self.got = {t: [] for t in topics}
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        for topic in topics:
+            cls = TOPICS[topic][0]
+            self.node.create_subscription(cls, topic, self._cb(topic), qos)
+
+    def _cb(self, topic):
+        def cb(msg):
+            self.got[topic].append((time.monotonic(), msg))
+        return cb
+
+    def spin(self, seconds, until=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            rclpy.spin_once(self.node, timeout_sec=0.01)
+            if until is not None and until():
+                return True
+        return until is None
+
+    @contextlib.contextmanager
+    def spinning(self):
+        """Keep taking messages in a thread while the test blocks (e.g. waits for an exit)."""
+        done = threading.Event()
+
+        def loop():
+            while not done.is_set():
+                rclpy.spin_once(self.node, timeout_sec=0.01)
+        th = threading.Thread(target=loop)
+        th.start()
+        try:
+            yield
+        finally:
+            done.set()
+            th.join()
+
+    def states(self):
+        return [m for _, m in self.got['/ethd/controller_state']]
+
+
+@pytest.fixture(scope='module')
+def ros():
+    rclpy.init()
+    yield
+    rclpy.try_shutdown()
+
+
+@pytest.fixture
+def lockstep_graph(ros, tmp_path):
+    _, d = prepare('fig12_smooth', tmp_path, 'lockstep', ['duration=120'], record=False)
+    procs = start_graph(d, 'lockstep', record=False)
+    obs = Observer('ethd_test_lockstep')
+    yield procs, obs
+    obs.node.destroy_node()
+    stop_all(procs)
+
+
+def test_lockstep_graph_rates_mode_flip_and_bad_parameters(lockstep_graph):
+    procs, obs = lockstep_graph
+    assert obs.spin(60.0, lambda: len(obs.states()) > 1500), 'the graph did not run'
+    # every topic at its rate, in sim time
+    for topic, (_, rate) in TOPICS.items():
+        stamps = [_stamp(m) for _, m in obs.got[topic]][-1000:]
+        measured = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+        assert measured == pytest.approx(rate, rel=0.01), topic
+    pc = ParamClient(obs.node, 'ethd_controller')
+    for new in ('switch', 'smooth'):
+        assert pc.set('control_mode', new) == (True, '')
+        answered = _stamp(obs.states()[-1])  # sim time when the service answered
+        assert obs.spin(10.0, lambda new=new: obs.states()[-1].mode == new)
+        states = obs.states()
+        i = max(i for i, s in enumerate(states) if s.mode != new) + 1
+        assert _stamp(states[i]) - answered <= 0.010, 'new mode not shown within 10 ms'
+        # a clean change: the old law's last tick is the one just before
+        assert _stamp(states[i]) - _stamp(states[i - 1]) == pytest.approx(0.001)
+        assert all(s.mode == new for s in states[i:])
+        assert pc.get(['control_mode']) == {'control_mode': new}
+    # refused with a reason; the old mode keeps running
+    for name, text, why in (('control_mode', 'fuzzy', 'not one of'),
+                            ('alpha', '.nan', 'nan'),
+                            ('k_t', '[20.0, -1.0]', 'below the minimum'),
+                            ('alpha', 'abc', 'type'),
+                            ('finger_radius_max', '0.02', 'must not exceed ring_radius'),
+                            ('rate', '500.0', 'read-only')):
+        ok, reason = pc.set(name, text)
+        assert not ok and why in reason.lower(), (name, reason)
+    n = len(obs.states())
+    obs.spin(1.0)
+    assert {s.mode for s in obs.states()[n:]} == {'smooth'}
+    assert all(s.status == ControllerState.STATUS_OK for s in obs.states()[n:])
+
+
+def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph):
+    procs, obs = lockstep_graph
+    assert obs.spin(60.0, lambda: len(obs.states()) > 200)
+    env = next(p for p in procs if p.name == 'virtual_env')
+    assert env.stop() == 0
+    obs.spin(3.0)
+    for p in procs:
+        if p is not env:
+            assert p.proc.poll() is None, f'{p.name} died with the virtual env: {p.tail()}'
+    # the controller, missing its contact input, commands zero torque and says why
+    last_contact = max(_stamp(m) for _, m in obs.got['/ethd/contact'])
+    late = [s for s in obs.states() if _stamp(s) > last_contact]
+    assert late, 'lockstep stalled: no tick without the contact input'
+    assert all(s.torque[0] == 0.0 and s.torque[1] == 0.0 for s in late)
+    assert all(s.status == ControllerState.STATUS_STALE and 'contact' in s.status_reason
+               for s in late)
+    codes = stop_all([p for p in procs if p is not env])
+    assert set(codes.values()) == {0}, codes
+
+
+def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
+    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'], record=False)
+    procs = start_graph(d, 'realtime', record=False)
+    obs = Observer('ethd_test_realtime', ('/ethd/controller_state', '/ethd/finger'))
+    try:
+        def running():
+            return sum(x.status == 0 and abs(x.torque[0]) > 0 for x in obs.states()) >= 200
+        assert obs.spin(60.0, running), 'control never ran'
+        est = next(p for p in procs if p.name == 'estimator')
+        with obs.spinning():
+            assert est.stop() == 0
+        obs.spin(1.0)
+        last_finger = max(_stamp(m) for _, m in obs.got['/ethd/finger'])
+        after = [s for s in obs.states() if _stamp(s) > last_finger]
+        stale = [s for s in after if s.status == ControllerState.STATUS_STALE]
+        assert stale, 'the controller never noticed the estimator had gone'
+        limit = 0.020  # stale_timeout default
+        assert _stamp(stale[0]) - last_finger <= limit + 0.010
+        nonzero_late = [s for s in after if _stamp(s) > last_finger + limit + 0.010 and
+                        (s.torque[0] != 0.0 or s.torque[1] != 0.0)]
+        assert not nonzero_late, 'torque commanded from a stale finger estimate'
+        restarted = start('ethd_estimator', 'estimator',
+                          ['--ros-args', '--params-file', str(d / 'params.yaml')], d / 'logs')
+        procs[procs.index(est)] = restarted
+        n = len(obs.states())
+
+        def back():
+            ok = [x for x in obs.states()[n:] if x.status == 0 and abs(x.torque[0]) > 0]
+            return len(ok) >= 100
+        if not obs.spin(30.0, back):
+            from collections import Counter
+            seen = Counter(x.status_reason for x in obs.states()[n:])
+            pytest.fail(f'control did not resume after the restart: {seen.most_common(4)}; '
+                        f'estimator log: {restarted.tail(3)}')
+        assert not any(math.isnan(x) for s in obs.states() for x in s.torque)
+    finally:
+        obs.node.destroy_node()
+        codes = stop_all(procs)
+    assert set(codes.values()) == {0}, codes
+
+
+def test_serial_backend_node_publishes_only_good_frames(ros, tmp_path):
+    import os
+
+    from ethd_ring_driver.serial_protocol import encode_frame
+    master, slave = os.openpty()
+    node = start('ethd_ring_driver', 'ring_driver', [
+        '--ros-args', '-p', 'backend:=serial', '-p', f'port:={os.ttyname(slave)}'], tmp_path)
+    obs = Observer('ethd_test_serial')
+    try:
+        assert obs.spin(20.0, lambda: obs.node.count_publishers('/ethd/proximity') > 0)
+        obs.spin(1.0)
+        bad = bytearray(encode_frame(3, [9] * 16))
+        bad[7] ^= 0x40
+        os.write(master, encode_frame(1, [500] * 16) + b'\x13\x37junk\xa5' + bytes(bad) +
+                 encode_frame(2, list(range(100, 116))))
+        assert obs.spin(10.0, lambda: len(obs.got['/ethd/proximity']) >= 2)
+        obs.spin(1.5)
+        scans = [m for _, m in obs.got['/ethd/proximity']]
+        assert [list(m.counts) for m in scans] == [[500] * 16, list(range(100, 116))]
+    finally:
+        obs.node.destroy_node()
+        node.proc.send_signal(signal.SIGINT)
+        node.proc.wait(15)
+        os.close(master)
+        os.close(slave)
+    log = node.log.read_text()
+    assert '1 bad CRC' in log and 'garbage bytes skipped' in log
