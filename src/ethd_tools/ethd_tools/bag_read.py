@@ -77,6 +77,17 @@ def bag_info(path: str | Path) -> tuple[float, dict[str, tuple[str, int]]]:
         reader.close()
 
 
+def bag_scenario(path: str | Path) -> dict[str, Any] | None:
+    """The scenario stored in a bag's metadata (``custom_data['ethd.scenario']``), if any."""
+    try:
+        info = yaml.safe_load((Path(path) / 'metadata.yaml').read_text())
+        custom = info['rosbag2_bagfile_information'].get('custom_data') or {}
+        scen = yaml.safe_load(custom['ethd.scenario']) if 'ethd.scenario' in custom else None
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return None
+    return scen if isinstance(scen, dict) else None
+
+
 def load_messages(path: str | Path, topics: list[str] | None = None
                   ) -> tuple[list[tuple[str, int, bytes]], dict[str, str]]:
     """
@@ -123,13 +134,7 @@ def read_recording(path: str | Path) -> Recording:
         missing = [t for t in REQUIRED if t not in topics]
         if missing:
             raise BagError(f'{path}: lacks topic(s) {", ".join(missing)} needed for analysis')
-        scen = None
-        try:
-            meta = reader.readers[0].metadata.get('custom_data') or {}
-            if 'ethd.scenario' in meta:
-                scen = yaml.safe_load(meta['ethd.scenario'])
-        except (AttributeError, IndexError, yaml.YAMLError):
-            scen = None
+        scen = bag_scenario(path)
         rows: dict[str, dict[float, tuple]] = {t: {} for t in topics}
         scans_t, scans_c, angles, modes = [], [], np.zeros(0), []
         counts: dict[str, int] = {}

@@ -79,6 +79,20 @@ def _cmd_param(args: argparse.Namespace) -> int:
     return run(args.action, args.node, args.rest, args.timeout)
 
 
+def _rerun(rec: object, name: str, sub: Path, overrides: list[str]) -> None:
+    from ethd_tools.figures import rerun_figure
+    from ethd_tools.rerun import compare, rerun
+    again = rerun(rec, overrides)
+    c = compare(rec, again)
+    (sub / 'rerun.json').write_text(json.dumps({'overrides': overrides, **c}, indent=2) + '\n')
+    rerun_figure(rec.columns, again, f"{name}: recorded vs re-run with {' '.join(overrides)}",
+                 sub / 'rerun.png')
+    print(f"{name}: re-run with {' '.join(overrides)}: torque differs by "
+          f"{c['torque_nm_rms']:.3g} N.m RMS (max {c['torque_nm_max']:.3g}); peak |F_e| "
+          f"{c['env_force_peak_recorded_n']:.2f} N recorded, {c['env_force_peak_rerun_n']:.2f} N "
+          f're-run -> {sub / "rerun.png"}')
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from ethd_tools.bag_read import read_recording
     from ethd_tools.experiment import analyse_recording, comparison, metrics_table
@@ -92,6 +106,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         sub.mkdir(parents=True, exist_ok=True)
         results.append(analyse_recording(rec, sub, name))
         recs.append((name, rec))
+        if args.rerun:
+            _rerun(rec, name, sub, args.rerun)
     table = metrics_table(results)
     print(table)
     (out / 'metrics_table.md').write_text(table + '\n')
@@ -186,6 +202,10 @@ def build_parser() -> argparse.ArgumentParser:
     a = sub.add_parser('analyze', help='metrics and figures from bags')
     a.add_argument('bag', nargs='+')
     a.add_argument('--out', default='analysis')
+    a.add_argument('--rerun', action='append', default=[], metavar='KEY=VALUE',
+                   help='also feed the recorded scans and joint states through the estimator '
+                        'and controller with this scenario override (repeatable), e.g. '
+                        'controller.mode=switch, estimator.method=circle_fit')
     a.set_defaults(func=_cmd_analyze)
     b = sub.add_parser('bag', help='bag tools: info BAG | record ARGS | play ARGS')
     b.add_argument('bag_cmd', choices=('info', 'record', 'play'))

@@ -74,3 +74,31 @@ def comparison_figure(runs: list[tuple[str, dict[str, np.ndarray], bool]],
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return Path(path)
+
+
+def rerun_figure(cols: dict[str, np.ndarray], again: dict[str, np.ndarray], title: str,
+                 path: Path) -> Path:
+    """Recorded vs re-run: |F_e| and |F_t| above, joint torques below."""
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    t = cols['t']
+    a.plot(t, np.hypot(cols['fe_x'], cols['fe_y']), color='tab:red', lw=1.2,
+           label='|F_e| recorded')
+    a.plot(t, np.hypot(again['fe_x'], again['fe_y']), color='tab:red', ls='--', lw=1,
+           label='|F_e| re-run')
+    a.plot(t, np.hypot(cols['ft_x'], cols['ft_y']), color='tab:green', lw=1.2,
+           label='|F_t| recorded')
+    a.plot(t, np.hypot(again['ft_x'], again['ft_y']), color='tab:green', ls='--', lw=1,
+           label='|F_t| re-run')
+    a.set_ylabel('force (N)')
+    a.legend(fontsize=7, ncol=2)
+    a.set_title(title, fontsize=9)
+    for c, col in (('tau1', 'tab:blue'), ('tau2', 'tab:orange')):
+        b.plot(t, cols[c], color=col, lw=1.2, label=f'{c} recorded')
+        b.plot(t, again[c], color=col, ls='--', lw=1, label=f'{c} re-run')
+    b.set_ylabel('torque (N.m)')
+    b.set_xlabel('time (s)')
+    b.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,106 @@
+"""
+Offline re-run: a bag's recorded scans and joint states through the cores, other parameters.
+
+The recorded raw proximity scans and joint states go through the estimator and controller
+cores again, with other parameters, and the result is compared with what was recorded.
+
+The recorded motion is replayed open loop: the re-run shows what the other settings (another
+finger radius, the other law, the circle-fit estimator, other gains) *would have commanded* at
+the states the device actually went through, not how the closed loop would have evolved
+(for that, run the scenario again with ``ethd up --set``). With the recorded settings the re-run
+reproduces the recorded torques exactly (the bag holds every input the cores used).
+
+Overrides use the scenario's dotted keys: ``controller.mode=switch``,
+``controller.finger_radius=0.003``, ``estimator.method=circle_fit``, ``finger.radius`` is
+ignored (it belongs to the simulated operator, not to the controller).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+
+from ethd_controller.controller import ControlInputs, Controller
+from ethd_device.device import DeviceParams
+from ethd_device.errors import ConfigError
+from ethd_device.five_bar import fk
+from ethd_estimator.estimator import FingerEstimator, Scan
+from ethd_sim.scenario import apply_override, scenario_from_dict
+from ethd_tools.bag_read import Recording
+
+RERUN_COLUMNS = ('tau1', 'tau2', 'fe_x', 'fe_y', 'ft_x', 'ft_y', 'f_x', 'f_y', 'beta',
+                 'switch_gain', 'status')
+
+
+def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
+    """
+    Feed the recording's scans and joint states through fresh cores with ``overrides``.
+
+    :return: per-tick columns ``t`` and :data:`RERUN_COLUMNS`.
+    :raises ConfigError: the bag carries no scenario, or an override is invalid.
+    """
+    if not rec.scenario:
+        raise ConfigError(f'{rec.path}: no scenario in the bag metadata (ethd.scenario); '
+                          're-run needs the scene and the parameters it was recorded with')
+    data = copy.deepcopy(rec.scenario)
+    for o in overrides:
+        apply_override(data, o)
+    scn = scenario_from_dict(data)
+    cols = rec.columns
+    for need in ('q1', 'q2', 'dq1', 'dq2'):
+        if need not in cols:
+            raise ConfigError(f'{rec.path}: no /joint_states: cannot re-run')
+    geom = DeviceParams().geometry
+    est = FingerEstimator(scn.estimator)
+    ctl = Controller(scn.controller, geom)
+    scene = scn.scene
+    t = cols['t']
+    n = len(t)
+    out = {c: np.full(n, math.nan) for c in RERUN_COLUMNS}
+    scan_t = rec.scan_t
+    j = 0
+    for k in range(n):
+        q = (float(cols['q1'][k]), float(cols['q2'][k]))
+        dq = (float(cols['dq1'][k]), float(cols['dq2'][k]))
+        ring = fk(geom, *q) if all(math.isfinite(v) for v in q) else (math.nan, math.nan)
+        scan = None
+        while j < len(scan_t) and scan_t[j] <= t[k] + 1e-9:
+            if scan is not None:  # more than one scan since the last tick: fuse in order
+                est.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp)
+            scan = Scan(rec.scan_counts[j], rec.angles, ring, float(scan_t[j]))
+            j += 1
+        fe = est.tick(float(t[k]), scan)
+        cf = scene.contact(fe.x, fe.y, scn.controller.finger_radius)
+        cr = scene.contact(ring[0], ring[1], scn.controller.ring_radius)
+        co = ctl.step(ControlInputs(
+            q, dq, (fe.x, fe.y), (fe.vx, fe.vy), cf.d_center, (cf.nx, cf.ny), cr.d_center,
+            (cr.nx, cr.ny), 0.0, 0.0, 0.0, fe.age if fe.valid else math.inf))
+        row = (co.torque[0], co.torque[1], co.env_force[0], co.env_force[1],
+               co.tracking_force[0], co.tracking_force[1], fe.x, fe.y, co.beta, co.switch_gain,
+               co.status)
+        for c, v in zip(RERUN_COLUMNS, row):
+            out[c][k] = v
+    out['t'] = t.copy()
+    return out
+
+
+def compare(rec: Recording, again: dict[str, np.ndarray]) -> dict[str, Any]:
+    """RMS and largest differences between the re-run and the recording."""
+    cols = rec.columns
+    res: dict[str, Any] = {}
+    for name, (a, b) in {'torque_nm': (('tau1', 'tau2'), ('tau1', 'tau2')),
+                         'env_force_n': (('fe_x', 'fe_y'), ('fe_x', 'fe_y')),
+                         'tracking_force_n': (('ft_x', 'ft_y'), ('ft_x', 'ft_y')),
+                         'finger_m': (('f_x', 'f_y'), ('f_x', 'f_y'))}.items():
+        d = np.hypot(again[a[0]] - cols[b[0]], again[a[1]] - cols[b[1]])
+        d = d[np.isfinite(d)]
+        res[f'{name}_rms'] = float(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan
+        res[f'{name}_max'] = float(np.max(d)) if len(d) else math.nan
+    fe_rec = np.hypot(cols['fe_x'], cols['fe_y'])
+    fe_new = np.hypot(again['fe_x'], again['fe_y'])
+    res['env_force_peak_recorded_n'] = float(np.nanmax(fe_rec))
+    res['env_force_peak_rerun_n'] = float(np.nanmax(fe_new))
+    return res
