@@ -35,6 +35,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('--remap', nargs='+', default=[], metavar='FROM:=TO', help='rename topics')
     ap.add_argument('--delay', type=float, default=1.0, metavar='S',
                     help='wait this long after creating the publishers (discovery)')
+    ap.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='S',
+                    help='then wait up to S seconds until every topic has a subscriber')
     args = ap.parse_args(argv)
     if not args.rate > 0:
         ap.error('--rate must be > 0')
@@ -55,6 +57,7 @@ def _remaps(items: list[str]) -> dict[str, str]:
 
 def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str, int]:
     """Publish the bag; the messages published per (output) topic."""
+    from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
 
@@ -79,7 +82,13 @@ def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str,
     msgs = [m for m in msgs if m[1] >= start]
     counts = {remap.get(t, t): 0 for t in types}
     time.sleep(max(args.delay, 0.0))
+    end = time.monotonic() + args.wait_for_subscribers
+    while any(p.get_subscription_count() < 1 for p in pubs.values()):
+        if time.monotonic() > end or stop['signal'] is not None:
+            break
+        time.sleep(0.05)
     clock_period = int(1e9 / args.clock) if clock_pub else 0
+    late = stop.setdefault('lateness', [])
     while True:
         wall0 = time.monotonic()
         next_clock = start
@@ -98,8 +107,11 @@ def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str,
                     break
                 time.sleep(min(target - now, 0.0005))
             pubs[topic].publish(data)
+            late.append(time.monotonic() - target)
             counts[remap.get(topic, topic)] += 1
         if not args.loop:
+            for pub in pubs.values():  # reliable: let the last messages be delivered
+                pub.wait_for_all_acked(Duration(seconds=2.0))
             return counts
 
 
@@ -129,6 +141,10 @@ def main(argv: list[str] | None = None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     print(f'played {args.bag}: ' + ', '.join(f'{t} {n}' for t, n in sorted(counts.items())))
+    late = sorted(stop.get('lateness', []))
+    if late:
+        print(f'publish lateness: p50 {late[len(late) // 2] * 1e3:.3f} ms, p99 '
+              f'{late[int(len(late) * 0.99)] * 1e3:.3f} ms, max {late[-1] * 1e3:.3f} ms')
     return 0
 
 

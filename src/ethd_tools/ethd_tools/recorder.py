@@ -69,8 +69,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('--max-size', type=int, default=0, metavar='BYTES',
                     help='split: bytes per file (0: no split)')
     ap.add_argument('--stamps', choices=('receive', 'header'), default='receive',
-                    help='bag time of a message: receive time (like ros2 bag) or its header '
-                         'stamp (lockstep runs: sim time)')
+                    help='bag time of a message: the time DDS received it (like ros2 bag) or '
+                         'its header stamp (lockstep runs: sim time)')
     ap.add_argument('--scenario', metavar='YAML',
                     help="store this scenario file in the bag's custom data (ethd.scenario)")
     ap.add_argument('--drain', type=float, default=0.5, metavar='S',
@@ -138,8 +138,11 @@ class Recorder:
         has_seq = msgtype in SEQ_TYPES
         clock = self.node.get_clock()
 
-        def on_msg(data: bytes) -> None:
-            stamp = header_stamp(data) if by_header else clock.now().nanoseconds
+        def on_msg(data: bytes, info: dict[str, Any] | None = None) -> None:
+            if by_header:
+                stamp = header_stamp(data)
+            else:  # when DDS received it (not when this callback ran): no callback lag
+                stamp = (info or {}).get('received_timestamp') or clock.now().nanoseconds
             self.bag.write(topic, stamp, data)
             st.written += 1
             if has_seq:
