@@ -3,13 +3,15 @@ SHELL := /bin/bash
 OUT ?= results
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run test lint bench clean
+.PHONY: setup run test lint bench bench-realtime bags clean
 
 setup:
 	@bash scripts/setup.sh
 
+# the four paper experiments through the node graph (lockstep), recorded, analysed, plotted,
+# and checked step by step against the headless runner
 run: setup
-	@$(ENV) python -m ethd_tools.cli smoke && python -m ethd_tools.cli experiment --headless --all --out $(OUT)
+	@$(ENV) python -m ethd_tools.cli experiment --all --out $(OUT) --compare-headless
 
 test: setup
 	@$(ENV) ruff check . && python -m pytest -q
@@ -19,6 +21,13 @@ lint: setup
 
 bench: setup
 	@$(ENV) python -m ethd_tools.cli bench
+
+bench-realtime: setup
+	@$(ENV) python -m ethd_tools.cli bench --realtime
+
+# regenerate the sample bags in bags/ from lockstep graph runs
+bags: setup
+	@bash scripts/make_bags.sh
 
 clean:
 	rm -rf build install log

@@ -24,6 +24,8 @@
   <exec_depend>ethd_ring_driver</exec_depend>
   <exec_depend>ethd_virtual_env</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -18,8 +18,10 @@ import time
 from typing import Any
 
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool
 
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
@@ -42,6 +44,8 @@ PARAMS = [
           'by zero (drive watchdog)', lo=0.001, hi=10.0),
     Param('wait_subscribers', 3, '/joint_states subscribers to wait for before step 0 (then '
           '0.5 s more for the other matches)', lo=0, hi=100, read_only=True),
+    Param('wait_for_recorder', False, 'also wait for True on /ethd_recorder/ready (latched) '
+          'before step 0, so that a recorder misses nothing', read_only=True),
     Param('lockstep_retry', 1.0, 's, lockstep: re-send the current step when its torque has '
           'not come for this long', lo=0.01, hi=60.0),
     Param('exit_when_done', False, 'Stop the node when the scenario duration has been played'),
@@ -78,6 +82,11 @@ class SimNode(Node):
         self._sent_wall = 0.0
         self._started = False
         self._start_wall = math.inf
+        self._recorder_ready = not self.params['wait_for_recorder']
+        if not self._recorder_ready:
+            self.create_subscription(Bool, '/ethd_recorder/ready', self._on_recorder_ready,
+                                     QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                                durability=DurabilityPolicy.TRANSIENT_LOCAL))
         self._wait_timer = self.create_timer(0.05, self._wait_and_start)
         if not self.lockstep:
             self.create_timer(self.dt, self._realtime_tick)
@@ -110,6 +119,9 @@ class SimNode(Node):
         if not self.done:
             self._publish()
 
+    def _on_recorder_ready(self, msg: Bool) -> None:
+        self._recorder_ready = self._recorder_ready or bool(msg.data)
+
     # --- start and lockstep -------------------------------------------------------------------
     def _wait_and_start(self) -> None:
         """Start once the graph is connected; in lockstep, re-send a step that got no torque."""
@@ -117,11 +129,13 @@ class SimNode(Node):
             need = self.params['wait_subscribers']
             if (self.pub_js.get_subscription_count() < need
                     or self.pub_truth.get_subscription_count() < 1
-                    or self.count_publishers('/ethd/joint_torques') < 1):
+                    or self.count_publishers('/ethd/joint_torques') < 1
+                    or not self._recorder_ready):
                 self.get_logger().info(
                     f'waiting for the graph: /joint_states has '
                     f'{self.pub_js.get_subscription_count()}/{need} subscribers, '
-                    f"{self.count_publishers('/ethd/joint_torques')} torque publisher(s)",
+                    f"{self.count_publishers('/ethd/joint_torques')} torque publisher(s), "
+                    f"recorder {'ready' if self._recorder_ready else 'not ready'}",
                     throttle_duration_sec=5.0)
                 return
             self._start_wall = time.monotonic() + 0.5  # let the other matches settle

@@ -1,4 +1,4 @@
-"""Benchmark of the headless runner: times faster than real time, per stage."""
+"""Benchmarks: the headless runner (times real time), the recorder's storage, bag reading."""
 
 from __future__ import annotations
 
@@ -9,9 +9,11 @@ from typing import Any
 
 from ethd_sim.headless import run
 from ethd_sim.scenario import PAPER_SCENARIOS, load_scenario
-from ethd_tools.bag_read import read_recording
-from ethd_tools.bag_write import write_bag
+from ethd_tools.bag_read import load_messages, read_recording
+from ethd_tools.bag_split import SplitBagWriter
+from ethd_tools.bag_write import TOPICS, write_bag
 from ethd_tools.metrics import compute_metrics
+from ethd_tools.typestore import typestore
 
 
 def bench(repeats: int = 3) -> dict[str, Any]:
@@ -28,6 +30,9 @@ def bench(repeats: int = 3) -> dict[str, Any]:
         r, rec = _timed(lambda: read_recording(Path(tmp) / 'b'))
         m, _ = _timed(lambda: compute_metrics(rec.columns))
         msgs = sum(rec.counts.values())
+        raw, _ = load_messages(Path(tmp) / 'b')
+        rec_rate = {st: _record_rate(raw, Path(tmp) / f'rec_{st}', st)
+                    for st in ('mcap', 'sqlite3')}
     t0 = time.perf_counter()
     for name in PAPER_SCENARIOS:
         run(load_scenario(name))
@@ -39,7 +44,20 @@ def bench(repeats: int = 3) -> dict[str, Any]:
         'messages': msgs, 'bag_read_msgs_per_s': round(msgs / r),
         'end_to_end_realtime_factor': round(scn.duration / (sim + w + r + m), 1),
         'all_four_sim_only_s': round(all4, 2),
+        'recorder_storage_msgs_per_s': rec_rate,
     }
+
+
+def _record_rate(raw: list[tuple[str, int, bytes]], path: Path, storage: str) -> int:
+    """Messages/s the recorder's split writer stores (what bounds a recorder after DDS)."""
+    w = SplitBagWriter(path, typestore(), storage, max_duration=10.0)
+    for topic in {t for t, _, _ in raw}:
+        w.add_topic(topic, TOPICS[topic])
+    t0 = time.perf_counter()
+    for topic, ts, data in raw:
+        w.write(topic, ts, data)
+    w.close()
+    return round(len(raw) / (time.perf_counter() - t0))
 
 
 def _timed(fn):

@@ -160,6 +160,10 @@ def _cmd_smoke(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
+    if args.realtime:
+        from ethd_tools.bench_realtime import bench_realtime
+        print(json.dumps(bench_realtime(), indent=2))
+        return 0
     from ethd_tools.bench import bench
     print(json.dumps(bench(), indent=2))
     return 0
@@ -219,7 +223,9 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser('smoke', help='start every node, check the graph, stop them')
     s.add_argument('--timeout', type=float, default=20.0)
     s.set_defaults(func=_cmd_smoke)
-    be = sub.add_parser('bench', help='speed of the headless runner')
+    be = sub.add_parser('bench', help='speed of the headless runner, bags, recorder')
+    be.add_argument('--realtime', action='store_true',
+                    help='instead: the real-time graph (rate, jitter, latency, losses, CPU)')
     be.set_defaults(func=_cmd_bench)
     return p
 

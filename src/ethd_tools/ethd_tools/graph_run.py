@@ -111,10 +111,19 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     params = node_parameters(scn, scen_file.resolve(), timing)
     # /joint_states subscribers before step 0: estimator, env, controller (+ recorder)
     params['ethd_sim']['wait_subscribers'] = 4 if record else 3
+    params['ethd_sim']['wait_for_recorder'] = record
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
     (d / 'params.yaml').write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))
     return scn, d
+
+
+def recorder_args(d: Path, timing: str, storage: str = 'mcap') -> list[str]:
+    """The recorder's command line for a graph run in ``d`` (the sim waits for its ready)."""
+    from ethd_tools.bag_write import TOPICS
+    wait = [*TOPICS, '/ethd/markers'] + (['/clock'] if timing == 'lockstep' else [])
+    return ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
+            '--stamps', 'header' if timing == 'lockstep' else 'receive', '--wait-topics', *wait]
 
 
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
@@ -129,10 +138,7 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     procs: list[NodeProcess] = []
     try:
         if record:
-            procs.append(start(*RECORDER, [
-                '-o', str(d / 'bag'), '--storage', storage, '--scenario',
-                str(d / 'scenario.yaml'), '--stamps',
-                'header' if timing == 'lockstep' else 'receive'], logs, env))
+            procs.append(start(*RECORDER, recorder_args(d, timing, storage), logs, env))
         procs += [start(pkg, exe, ros_args, logs, env) for pkg, exe in GRAPH]
         procs.append(start(*SIM, ros_args, logs, env))
     except BaseException:

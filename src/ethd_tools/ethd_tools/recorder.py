@@ -73,6 +73,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                          'its header stamp (lockstep runs: sim time)')
     ap.add_argument('--scenario', metavar='YAML',
                     help="store this scenario file in the bag's custom data (ethd.scenario)")
+    ap.add_argument('--wait-topics', nargs='+', default=[], metavar='TOPIC',
+                    help='publish True on /ethd_recorder/ready (latched) once each of these '
+                         'topics has a matched publisher (the sim can wait for it)')
     ap.add_argument('--drain', type=float, default=0.5, metavar='S',
                     help='after a stop signal, keep taking in-flight messages this long')
     return ap.parse_args(argv)
@@ -98,7 +101,8 @@ class Recorder:
         self.stats: dict[str, TopicStats] = {}
         self.explicit = list(args.topics or [])
         self.last_msg_wall = time.monotonic()
-        self._subs: list[Any] = []
+        self._subs: dict[str, Any] = {}
+        self._ready_pub = None
         # the project's own topics can be subscribed before anyone publishes them
         from ethd_tools.bag_write import TOPICS
         known = dict(TOPICS)
@@ -147,12 +151,28 @@ class Recorder:
             st.written += 1
             if has_seq:
                 seq = header_seq(data)
-                if st.last_seq is not None and seq > st.last_seq + 1:
-                    st.missed += seq - st.last_seq - 1
+                # seq counts from 0: a first message with seq n means n were missed before it
+                prev = -1 if st.last_seq is None else st.last_seq
+                if seq > prev + 1:
+                    st.missed += seq - prev - 1
                 st.last_seq = seq
             self.last_msg_wall = time.monotonic()
 
-        self._subs.append(self.node.create_subscription(cls, topic, on_msg, self.qos, raw=True))
+        self._subs[topic] = self.node.create_subscription(cls, topic, on_msg, self.qos, raw=True)
+
+    def check_ready(self) -> None:
+        """Announce readiness once every ``--wait-topics`` topic has a matched publisher."""
+        if not self.args.wait_topics or self._ready_pub is not None:
+            return
+        if all(t in self._subs and self._subs[t].get_publisher_count() > 0
+               for t in self.args.wait_topics):
+            from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+            from std_msgs.msg import Bool
+            qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self._ready_pub = self.node.create_publisher(Bool, '/ethd_recorder/ready', qos)
+            self._ready_pub.publish(Bool(data=True))
+            self.node.get_logger().info(f'all {len(self.args.wait_topics)} topics matched')
 
     def close(self) -> None:
         """Close the bag; print the summary."""
@@ -191,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
         ex = SingleThreadedExecutor()
         ex.add_node(node)
         node.create_timer(0.5, rec.discover)
+        node.create_timer(0.05, rec.check_ready)
         node.get_logger().info(f'recording to {args.output}')
         while stop['signal'] is None:
             ex.spin_once(timeout_sec=0.1)

@@ -21,7 +21,7 @@ EXECUTABLES = [
     ('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
     ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'), ('ethd_sim', 'sim'),
 ]
-PACKAGES = ['ethd_msgs', 'ethd_device', 'ethd_ring_driver', 'ethd_estimator',
+PACKAGES = ['ethd_msgs', 'ethd_ros', 'ethd_device', 'ethd_ring_driver', 'ethd_estimator',
             'ethd_virtual_env', 'ethd_controller', 'ethd_sim', 'ethd_tools']
 
 
