@@ -61,3 +61,24 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None
         rclpy.try_shutdown()
     if code:
         sys.exit(code)
+
+
+def init_with_stop_flag(args: list[str]) -> dict[str, int | None]:
+    """
+    ``rclpy.init`` for tools that must finish their work on SIGINT/SIGTERM (recorder, player).
+
+    rclpy's own handlers are replaced by ones that only set ``flag['signal']``: the tool's loop
+    checks it, then closes its files properly.
+    """
+    import signal
+
+    from rclpy.signals import SignalHandlerOptions
+    flag: dict[str, int | None] = {'signal': None}
+
+    def on_signal(signum: int, _frame: object) -> None:
+        flag['signal'] = signum
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    return flag

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import signal
 import sys
 import time
 from typing import Any
@@ -118,19 +117,13 @@ def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str,
 def main(argv: list[str] | None = None) -> int:
     """Play a bag; the exit code."""
     import rclpy
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
+
+    from ethd_ros.node_main import init_with_stop_flag
 
     raw = sys.argv if argv is None else ['play', *argv]
     args = parse_args(remove_ros_args(raw)[1:])
-    stop: dict[str, Any] = {'signal': None}
-
-    def on_signal(signum: int, _frame: Any) -> None:
-        stop['signal'] = signum
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    rclpy.init(args=raw, signal_handler_options=SignalHandlerOptions.NO)
+    stop = init_with_stop_flag(raw)
     node = rclpy.create_node('ethd_player')
     try:
         counts = play(node, args, stop)

@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 import importlib
-import signal
 import struct
 import sys
 import time
@@ -188,19 +187,13 @@ def main(argv: list[str] | None = None) -> int:
     """Run the recorder until SIGINT/SIGTERM."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
+
+    from ethd_ros.node_main import init_with_stop_flag
 
     raw = sys.argv if argv is None else ['record', *argv]
     args = parse_args(remove_ros_args(raw)[1:])
-    stop = {'signal': None}
-
-    def on_signal(signum: int, _frame: Any) -> None:
-        stop['signal'] = signum
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    rclpy.init(args=raw, signal_handler_options=SignalHandlerOptions.NO)
+    stop = init_with_stop_flag(raw)
     node = rclpy.create_node('ethd_recorder')
     try:
         try:
