@@ -11,10 +11,10 @@ rosbag2_bagfile_information:
       \ id: wall\n    type: half_plane\n    point:\n    - 0.015\n    - 0.0\n    normal:\n\
       \    - -1.0\n    - 0.0\n"
   duration:
-    nanoseconds: 1797093859013749459
+    nanoseconds: 4500000000
   files:
   - duration:
-      nanoseconds: 1797093859013749459
+      nanoseconds: 4500000000
     message_count: 32991
     path: bag_0.mcap
     starting_time:

@@ -69,7 +69,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                     help='split: bytes per file (0: no split)')
     ap.add_argument('--stamps', choices=('receive', 'header'), default='receive',
                     help='bag time of a message: the time DDS received it (like ros2 bag) or '
-                         'its header stamp (lockstep runs: sim time)')
+                         'its header stamp (lockstep runs: sim time; a type without a header '
+                         'gets the newest header stamp seen)')
     ap.add_argument('--scenario', metavar='YAML',
                     help="store this scenario file in the bag's custom data (ethd.scenario)")
     ap.add_argument('--wait-topics', nargs='+', default=[], metavar='TOPIC',
@@ -102,6 +103,7 @@ class Recorder:
         self.last_msg_wall = time.monotonic()
         self._subs: dict[str, Any] = {}
         self._ready_pub = None
+        self.last_header_ns = 0
         # the project's own topics can be subscribed before anyone publishes them
         from ethd_tools.bag_write import TOPICS
         known = dict(TOPICS)
@@ -137,13 +139,16 @@ class Recorder:
             self.stats[topic] = TopicStats(msgtype)
             return
         st = self.stats[topic] = TopicStats(msgtype)
-        by_header = self.args.stamps == 'header' and msgtype in STAMPED_TYPES
+        header_mode = self.args.stamps == 'header'
+        by_header = header_mode and msgtype in STAMPED_TYPES
         has_seq = msgtype in SEQ_TYPES
         clock = self.node.get_clock()
 
         def on_msg(data: bytes, info: dict[str, Any] | None = None) -> None:
             if by_header:
-                stamp = header_stamp(data)
+                stamp = self.last_header_ns = header_stamp(data)
+            elif header_mode:  # a type without a leading header: the newest header time seen
+                stamp = self.last_header_ns
             else:  # when DDS received it (not when this callback ran): no callback lag
                 stamp = (info or {}).get('received_timestamp') or clock.now().nanoseconds
             self.bag.write(topic, stamp, data)
