@@ -28,6 +28,7 @@ setup(
             'ethd = ethd_tools.cli:main',
             'record = ethd_tools.recorder:entry',
             'play = ethd_tools.player:entry',
+            'composed = ethd_tools.composed:main',
         ],
     },
 )

@@ -114,12 +114,28 @@ def timer_floor(seconds: float = 2.0) -> dict[str, float]:
             'period_error_p50_ms': _pct(err, 50) * 1e3, 'period_error_p99_ms': _pct(err, 99) * 1e3}
 
 
-def bench_realtime(scenario: str = 'fig12_smooth') -> dict[str, Any]:
-    """Run the real-time graph once and measure it."""
-    from ethd_tools.graph_run import GraphError, prepare, start_graph, stop_all
+def bench_realtime(scenario: str = 'fig12_smooth', composed: bool = False) -> dict[str, Any]:
+    """
+    Run the real-time graph once and measure it.
+
+    :param composed: the five nodes in one process (``ethd_tools composed``) instead of five.
+    """
+    from ethd_tools.graph_run import (
+        GraphError,
+        prepare,
+        recorder_args,
+        start,
+        start_graph,
+        stop_all,
+    )
     out = Path(tempfile.mkdtemp(prefix='ethd_rt_'))
     scn, d = prepare(scenario, out, 'realtime')
-    procs = start_graph(d, 'realtime')
+    if composed:
+        procs = [start('ethd_tools', 'record', recorder_args(d, 'realtime'), d / 'logs'),
+                 start('ethd_tools', 'composed',
+                       ['--ros-args', '--params-file', str(d / 'params.yaml')], d / 'logs')]
+    else:
+        procs = start_graph(d, 'realtime')
     sim = procs[-1]
     cpu: dict[str, float] = {}
     try:
@@ -134,7 +150,7 @@ def bench_realtime(scenario: str = 'fig12_smooth') -> dict[str, Any]:
         w1 = time.monotonic()
         cpu = {p.name: 100.0 * (_cpu_seconds(p.proc.pid) - c0[p.name]) / (w1 - w0)
                for p in procs if p.proc.poll() is None}
-        while sim.proc.poll() is None:
+        while sim.proc.poll() is None and 'done after' not in sim.tail(5):
             if time.monotonic() > deadline:
                 raise GraphError('real-time run did not finish')
             time.sleep(0.05)
@@ -145,5 +161,7 @@ def bench_realtime(scenario: str = 'fig12_smooth') -> dict[str, Any]:
     res['cpu_percent_per_node'] = cpu
     res['bag'] = str(d / 'bag')
     res['cores'] = os.cpu_count()
+    res['processes'] = 'recorder + one process with the five nodes' if composed else \
+        'recorder + five node processes'
     res['bare_rclpy_1khz_timer'] = timer_floor()
     return res

@@ -162,7 +162,7 @@ def _cmd_smoke(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     if args.realtime:
         from ethd_tools.bench_realtime import bench_realtime
-        print(json.dumps(bench_realtime(), indent=2))
+        print(json.dumps(bench_realtime(composed=args.composed), indent=2))
         return 0
     from ethd_tools.bench import bench
     print(json.dumps(bench(), indent=2))
@@ -226,6 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
     be = sub.add_parser('bench', help='speed of the headless runner, bags, recorder')
     be.add_argument('--realtime', action='store_true',
                     help='instead: the real-time graph (rate, jitter, latency, losses, CPU)')
+    be.add_argument('--composed', action='store_true',
+                    help='with --realtime: the five nodes in one process')
     be.set_defaults(func=_cmd_bench)
     return p
 
