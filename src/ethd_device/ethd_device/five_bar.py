@@ -10,6 +10,7 @@ convenience.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 
@@ -84,6 +85,20 @@ def fk(geom: FiveBarGeometry, q1: float, q2: float) -> tuple[float, float]:
     :raises KinematicsError: when the distal links cannot meet (singular or unreachable).
     """
     return _close(geom, q1, q2, _arms(geom, q1, q2))
+
+
+def ring_position(geom: FiveBarGeometry, q: Sequence[float]) -> tuple[float, float]:
+    """
+    Forward kinematics of a joint-state reading that may be bad: NaN for NaN.
+
+    :param q: joint angles (rad); fewer than two, NaN/inf or an unreachable pose give (NaN, NaN).
+    """
+    if len(q) < 2 or not (math.isfinite(q[0]) and math.isfinite(q[1])):
+        return (math.nan, math.nan)
+    try:
+        return fk(geom, q[0], q[1])
+    except KinematicsError:
+        return (math.nan, math.nan)
 
 
 def jacobian(geom: FiveBarGeometry, q1: float, q2: float,

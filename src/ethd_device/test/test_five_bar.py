@@ -77,3 +77,24 @@ def test_unreachable_point_raises():
 def test_encoder_resolution():
     dev = DeviceParams()
     assert dev.encoder_resolution == pytest.approx(2 * math.pi / 40000)
+
+
+def test_ring_position_of_bad_readings_is_nan():
+    import math
+
+    from ethd_device.device import DeviceParams
+    from ethd_device.five_bar import fk, ik, ring_position
+    g = DeviceParams().geometry
+    q = ik(g, 0.0, 0.42)
+    assert ring_position(g, q) == fk(g, *q)
+    from ethd_device.errors import KinematicsError
+    unreachable = None
+    for a in range(0, 628, 10):
+        try:
+            fk(g, a / 100, a / 100 + 3.14)
+        except KinematicsError:
+            unreachable = (a / 100, a / 100 + 3.14)
+            break
+    assert unreachable is not None
+    for bad in ((), (q[0],), (math.nan, q[1]), (q[0], math.inf), unreachable):
+        assert all(math.isnan(v) for v in ring_position(g, bad)), bad

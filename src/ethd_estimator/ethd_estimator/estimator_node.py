@@ -20,8 +20,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_RATE, DeviceParams
-from ethd_device.errors import ConfigError, KinematicsError
-from ethd_device.five_bar import fk
+from ethd_device.errors import ConfigError
+from ethd_device.five_bar import ring_position
 from ethd_estimator.estimator import EstimatorConfig, FingerEstimate, FingerEstimator, Scan
 from ethd_msgs.msg import FingerState, ProximityScan
 from ethd_ring_driver.sensor_model import scan_due
@@ -130,14 +130,6 @@ class EstimatorNode(Node):
         self._release()
 
     # --- ticks --------------------------------------------------------------------------------
-    def _ring_at(self, q: tuple[float, ...]) -> tuple[float, float]:
-        if len(q) != 2 or not all(math.isfinite(v) for v in q):
-            return (math.nan, math.nan)
-        try:
-            return fk(self.geometry, q[0], q[1])
-        except KinematicsError:
-            return (math.nan, math.nan)
-
     def _scan(self, msg: ProximityScan, ring: tuple[float, float]) -> Scan:
         return Scan(np.asarray(msg.counts, dtype=np.uint16), np.asarray(msg.angles), ring,
                     to_ns(msg.header.stamp) * 1e-9)
@@ -145,7 +137,7 @@ class EstimatorNode(Node):
     def _release(self) -> None:
         for tick in self.gate.pop(time.monotonic()):
             t = tick.stamp * 1e-9
-            ring = self._ring_at(tick.inputs.get('joints', ()))
+            ring = ring_position(self.geometry, tick.inputs.get('joints', ()))
             scan = tick.inputs.get('scan')
             fe = self.est.tick(t, self._scan(scan, ring) if scan is not None else None)
             self._publish(tick.stamp, fe)
@@ -157,7 +149,7 @@ class EstimatorNode(Node):
             best = q
             if s <= stamp:
                 break
-        return self._ring_at(best) if best is not None else (math.nan, math.nan)
+        return ring_position(self.geometry, best) if best is not None else (math.nan, math.nan)
 
     def _realtime_tick(self) -> None:
         now = self.get_clock().now().nanoseconds

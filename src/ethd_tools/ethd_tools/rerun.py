@@ -26,7 +26,7 @@ import numpy as np
 from ethd_controller.controller import ControlInputs, Controller
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
-from ethd_device.five_bar import fk
+from ethd_device.five_bar import ring_position
 from ethd_estimator.estimator import FingerEstimator, Scan
 from ethd_sim.scenario import apply_override, scenario_from_dict
 from ethd_tools.bag_read import Recording
@@ -65,7 +65,7 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
     for k in range(n):
         q = (float(cols['q1'][k]), float(cols['q2'][k]))
         dq = (float(cols['dq1'][k]), float(cols['dq2'][k]))
-        ring = fk(geom, *q) if all(math.isfinite(v) for v in q) else (math.nan, math.nan)
+        ring = ring_position(geom, q)
         scan = None
         while j < len(scan_t) and scan_t[j] <= t[k] + 1e-9:
             if scan is not None:  # more than one scan since the last tick: fuse in order

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import signal
-import subprocess
+from pathlib import Path
+import tempfile
 import time
 
 NODES = [
@@ -18,38 +18,21 @@ def smoke(timeout: float = 20.0) -> int:
 
     :return: 0 when every node came up and exited with code 0.
     """
-    import rclpy
-
-    from ethd_tools.cli import find_executable
-    procs = [(pkg, subprocess.Popen([str(find_executable(pkg, exe))],
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                    text=True)) for pkg, exe in NODES]
-    rclpy.init()
-    node = rclpy.create_node('ethd_smoke')
+    from ethd_tools.graph_run import start, stop_all, wait_for_nodes
+    logs = Path(tempfile.mkdtemp(prefix='ethd_smoke_'))
+    procs = [start(pkg, exe, [], logs) for pkg, exe in NODES]
     wanted = {pkg for pkg, _ in NODES}
-    seen: set[str] = set()
-    end = time.monotonic() + timeout
     try:
-        while time.monotonic() < end and seen != wanted:
-            rclpy.spin_once(node, timeout_sec=0.1)
-            seen = wanted & {n for n, ns in node.get_node_names_and_namespaces() if ns == '/'}
+        seen = wait_for_nodes(wanted, timeout)
         time.sleep(1.0)  # let every node finish starting before it is stopped
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+        codes = stop_all(procs)
     for pkg in sorted(wanted):
         print(f"  /{pkg:18s} {'up' if pkg in seen else 'NOT FOUND'}")
     ok = seen == wanted
-    for _pkg, p in procs:
-        p.send_signal(signal.SIGINT)
-    for pkg, p in procs:
-        try:
-            _, err = p.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            _, err = p.communicate()
-        if p.returncode != 0:
+    for p in procs:
+        if codes[p.name] != 0:
             ok = False
-            print(f'  /{pkg}: exit code {p.returncode}: {err.strip()[-300:]}')
-    print('smoke: all nodes up and stopped cleanly' if ok else 'smoke: FAILED')
+            print(f'  {p.name}: exit code {codes[p.name]}: {p.tail(3)}')
+    print('smoke: all nodes up and stopped cleanly' if ok else f'smoke: FAILED (logs: {logs})')
     return 0 if ok else 1

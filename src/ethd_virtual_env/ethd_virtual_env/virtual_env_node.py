@@ -21,8 +21,7 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from ethd_device.device import RING_RADIUS, DeviceParams
-from ethd_device.errors import KinematicsError
-from ethd_device.five_bar import fk
+from ethd_device.five_bar import ring_position
 from ethd_device.paths import package_data
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
@@ -109,17 +108,8 @@ class VirtualEnvNode(Node):
             self.get_logger().info(f'scene changed: {len(self.scene.objects)} object(s)')
 
     # --- inputs -------------------------------------------------------------------------------
-    def _ring_of(self, msg: JointState) -> tuple[float, float]:
-        q = msg.position
-        if len(q) < 2 or not (math.isfinite(q[0]) and math.isfinite(q[1])):
-            return (math.nan, math.nan)
-        try:
-            return fk(self.geometry, q[0], q[1])
-        except KinematicsError:
-            return (math.nan, math.nan)
-
     def _on_joints(self, msg: JointState) -> None:
-        ring = self._ring_of(msg)
+        ring = ring_position(self.geometry, msg.position)
         if not self.lockstep:
             self._ring = ring
             return
