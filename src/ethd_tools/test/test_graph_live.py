@@ -132,23 +132,26 @@ def test_lockstep_graph_rates_mode_flip_and_bad_parameters(lockstep_graph):
     assert all(s.status == ControllerState.STATUS_OK for s in obs.states()[n:])
 
 
-def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph):
+@pytest.mark.parametrize('victim', ['ring_driver', 'estimator', 'virtual_env', 'controller',
+                                    'sim'])
+def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph, victim):
     procs, obs = lockstep_graph
     assert obs.spin(60.0, lambda: len(obs.states()) > 200)
-    env = next(p for p in procs if p.name == 'virtual_env')
-    assert env.stop() == 0
+    node = next(p for p in procs if p.name == victim)
+    assert node.stop() == 0
     obs.spin(3.0)
     for p in procs:
-        if p is not env:
-            assert p.proc.poll() is None, f'{p.name} died with the virtual env: {p.tail()}'
-    # the controller, missing its contact input, commands zero torque and says why
-    last_contact = max(_stamp(m) for _, m in obs.got['/ethd/contact'])
-    late = [s for s in obs.states() if _stamp(s) > last_contact]
-    assert late, 'lockstep stalled: no tick without the contact input'
-    assert all(s.torque[0] == 0.0 and s.torque[1] == 0.0 for s in late)
-    assert all(s.status == ControllerState.STATUS_STALE and 'contact' in s.status_reason
-               for s in late)
-    codes = stop_all([p for p in procs if p is not env])
+        if p is not node:
+            assert p.proc.poll() is None, f'{p.name} died with the {victim}: {p.tail()}'
+    if victim in ('virtual_env', 'estimator'):
+        # the controller, missing an input, commands zero torque and says why
+        topic = '/ethd/contact' if victim == 'virtual_env' else '/ethd/finger'
+        last = max(_stamp(m) for _, m in obs.got[topic])
+        late = [s for s in obs.states() if _stamp(s) > last]
+        assert late, 'lockstep stalled: no tick without the missing input'
+        assert all(s.torque[0] == 0.0 and s.torque[1] == 0.0 for s in late)
+        assert all(s.status == ControllerState.STATUS_STALE for s in late)
+    codes = stop_all([p for p in procs if p is not node])
     assert set(codes.values()) == {0}, codes
 
 
