@@ -37,6 +37,7 @@ from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
+from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, point, to_ns, vec
 from ethd_ros.tick_gate import TickGate
 
@@ -104,6 +105,7 @@ class ControllerNode(Node):
         self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
         self.create_subscription(FingerState, '/ethd/finger', self._on_finger, qos)
         self.create_subscription(ContactState, '/ethd/contact', self._on_contact, qos)
+        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.seq = 0
         self._joints: JointState | None = None
         self._finger: FingerState | None = None

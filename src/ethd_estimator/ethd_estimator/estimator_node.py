@@ -28,6 +28,7 @@ from ethd_ring_driver.sensor_model import scan_due
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
+from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, point, to_ns, vec
 from ethd_ros.tick_gate import TickGate
 
@@ -77,6 +78,7 @@ class EstimatorNode(Node):
         self.pub = self.create_publisher(FingerState, '/ethd/finger', qos)
         self.create_subscription(ProximityScan, '/ethd/proximity', self._on_scan, qos)
         self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
+        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.seq = 0
         self.bad_scans = 0
         self._scans: deque[ProximityScan] = deque(maxlen=50)

@@ -25,6 +25,7 @@ from ethd_ring_driver.sensor_model import RingSensors, scan_due
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
+from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, to_ns
 
 PARAMS = [
@@ -80,6 +81,7 @@ class RingDriverNode(Node):
                                      stream_qos(self.lockstep))
             if not self.lockstep:
                 self.create_timer(1.0 / p['rate'], self._sample)
+        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.get_logger().info(f"backend {p['backend']}, timing {p['timing']}")
 
     def _publish(self, stamp_ns: int, counts: list[int] | np.ndarray) -> None:

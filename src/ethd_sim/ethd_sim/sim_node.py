@@ -18,10 +18,8 @@ import time
 from typing import Any
 
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool
 
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
@@ -29,6 +27,7 @@ from ethd_msgs.msg import FingerTruth
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import clock_qos, stream_qos
+from ethd_ros.ready import ReadyWatcher
 from ethd_ros.stamps import from_ns, point, step_stamp, to_ns, vec
 from ethd_sim.physics import Physics, SimOutput
 from ethd_sim.scenario import load_scenario
@@ -44,8 +43,9 @@ PARAMS = [
           'by zero (drive watchdog)', lo=0.001, hi=10.0),
     Param('wait_subscribers', 3, '/joint_states subscribers to wait for before step 0 (then '
           '0.5 s more for the other matches)', lo=0, hi=100, read_only=True),
-    Param('wait_for_recorder', False, 'also wait for True on /ethd_recorder/ready (latched) '
-          'before step 0, so that a recorder misses nothing', read_only=True),
+    Param('wait_for_nodes', '', 'comma-separated node names to wait for on /ethd_graph/ready '
+          '(each announces itself once its inputs are matched) before step 0, e.g. '
+          "'ethd_estimator,ethd_controller'; empty: do not wait", read_only=True),
     Param('lockstep_retry', 1.0, 's, lockstep: re-send the current step when its torque has '
           'not come for this long', lo=0.01, hi=60.0),
     Param('exit_when_done', False, 'Stop the node when the scenario duration has been played'),
@@ -82,11 +82,8 @@ class SimNode(Node):
         self._sent_wall = 0.0
         self._started = False
         self._start_wall = math.inf
-        self._recorder_ready = not self.params['wait_for_recorder']
-        if not self._recorder_ready:
-            self.create_subscription(Bool, '/ethd_recorder/ready', self._on_recorder_ready,
-                                     QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                                                durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.graph_ready = ReadyWatcher(
+            self, [n.strip() for n in self.params['wait_for_nodes'].split(',')])
         self._wait_timer = self.create_timer(0.05, self._wait_and_start)
         if not self.lockstep:
             self.create_timer(self.dt, self._realtime_tick)
@@ -119,9 +116,6 @@ class SimNode(Node):
         if not self.done:
             self._publish()
 
-    def _on_recorder_ready(self, msg: Bool) -> None:
-        self._recorder_ready = self._recorder_ready or bool(msg.data)
-
     # --- start and lockstep -------------------------------------------------------------------
     def _wait_and_start(self) -> None:
         """Start once the graph is connected; in lockstep, re-send a step that got no torque."""
@@ -130,12 +124,12 @@ class SimNode(Node):
             if (self.pub_js.get_subscription_count() < need
                     or self.pub_truth.get_subscription_count() < 1
                     or self.count_publishers('/ethd/joint_torques') < 1
-                    or not self._recorder_ready):
+                    or not self.graph_ready.ready):
                 self.get_logger().info(
                     f'waiting for the graph: /joint_states has '
                     f'{self.pub_js.get_subscription_count()}/{need} subscribers, '
                     f"{self.count_publishers('/ethd/joint_torques')} torque publisher(s), "
-                    f"recorder {'ready' if self._recorder_ready else 'not ready'}",
+                    f"not ready yet: {', '.join(self.graph_ready.missing()) or 'none'}",
                     throttle_duration_sec=5.0)
                 return
             self._start_wall = time.monotonic() + 0.5  # let the other matches settle

@@ -111,7 +111,9 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     params = node_parameters(scn, scen_file.resolve(), timing)
     # /joint_states subscribers before step 0: estimator, env, controller (+ recorder)
     params['ethd_sim']['wait_subscribers'] = 4 if record else 3
-    params['ethd_sim']['wait_for_recorder'] = record
+    # and every node's inputs matched (and the recorder's): no message of step 0 is lost
+    params['ethd_sim']['wait_for_nodes'] = ','.join(
+        [pkg for pkg, _ in GRAPH] + (['ethd_recorder'] if record else []))
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
     (d / 'params.yaml').write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))

@@ -74,8 +74,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('--scenario', metavar='YAML',
                     help="store this scenario file in the bag's custom data (ethd.scenario)")
     ap.add_argument('--wait-topics', nargs='+', default=[], metavar='TOPIC',
-                    help='publish True on /ethd_recorder/ready (latched) once each of these '
-                         'topics has a matched publisher (the sim can wait for it)')
+                    help="announce 'ethd_recorder' on /ethd_graph/ready (latched) once each of "
+                         'these topics has a matched publisher (the sim can wait for it)')
     ap.add_argument('--drain', type=float, default=0.5, metavar='S',
                     help='after a stop signal, keep taking in-flight messages this long')
     return ap.parse_args(argv)
@@ -170,12 +170,11 @@ class Recorder:
             return
         if all(t in self._subs and self._subs[t].get_publisher_count() > 0
                for t in self.args.wait_topics):
-            from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-            from std_msgs.msg import Bool
-            qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-            self._ready_pub = self.node.create_publisher(Bool, '/ethd_recorder/ready', qos)
-            self._ready_pub.publish(Bool(data=True))
+            from std_msgs.msg import String
+
+            from ethd_ros.ready import READY_TOPIC, ready_qos
+            self._ready_pub = self.node.create_publisher(String, READY_TOPIC, ready_qos())
+            self._ready_pub.publish(String(data=self.node.get_name()))
             self.node.get_logger().info(f'all {len(self.args.wait_topics)} topics matched')
 
     def close(self) -> None:

@@ -29,3 +29,16 @@ def test_analysis_reproduces_the_metrics_table(tmp_path, capsys):
     assert main(['analyze', *bags, '--out', str(tmp_path)]) == 0
     assert (tmp_path / 'metrics_table.md').read_text() == \
         (BAGS / 'metrics_table.md').read_text()
+
+
+def test_markers_show_objects_ring_finger_and_forces():
+    from rosbags.highlevel import AnyReader
+    with AnyReader([BAGS / 'fig12_smooth' / 'bag']) as r:
+        conns = [c for c in r.connections if c.topic == '/ethd/markers']
+        arrays = [r.deserialize(raw, c.msgtype) for c, _, raw in r.messages(connections=conns)]
+    assert 130 <= len(arrays) <= 140  # 30 Hz of sim time over 4.5 s
+    seen = {m.ns for a in arrays for m in a.markers if m.ns}
+    assert seen == {'objects', 'ring', 'finger', 'forces'}
+    wall = next(m for a in arrays for m in a.markers if m.ns == 'objects')
+    assert wall.text == 'wall' and wall.header.frame_id == 'base'
+    assert wall.pose.position.x == pytest.approx(0.015 + 0.1)  # slab behind x = 15 mm

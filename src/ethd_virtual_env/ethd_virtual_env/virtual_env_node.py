@@ -27,6 +27,7 @@ from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import marker_qos, stream_qos
+from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, point, to_ns, vec
 from ethd_ros.tick_gate import TickGate
 from ethd_virtual_env.markers import state_markers
@@ -92,6 +93,7 @@ class VirtualEnvNode(Node):
             if not self.lockstep:  # lockstep: every 1/marker_rate s of sim time, in _publish
                 self.create_timer(1.0 / p['marker_rate'], self._markers)
         self._next_marker = 0
+        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.get_logger().info(f'scene: {len(self.scene.objects)} object(s) '
                                f"({', '.join(o.id for o in self.scene.objects)})")
 
