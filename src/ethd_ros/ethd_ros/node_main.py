@@ -27,6 +27,22 @@ def make_executor() -> Executor:
     return SingleThreadedExecutor()
 
 
+def _quiet_teardown_hook(default: object) -> object:
+    """An unraisable-exception hook that drops one known rclpy teardown message.
+
+    A SIGINT that lands while rclpy builds a Task leaves a half-made Task whose ``__del__``
+    fails with AttributeError '_exception' at exit: noise, not an error of the node.
+    """
+    def hook(u: object) -> None:
+        exc = getattr(u, 'exc_value', None)
+        obj = getattr(u, 'object', None)
+        if isinstance(exc, AttributeError) and '_exception' in str(exc) and \
+                getattr(obj, '__qualname__', '') == 'Task.__del__':
+            return
+        default(u)
+    return hook
+
+
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None:
     """
     Build the node with ``factory`` and spin it until SIGINT/SIGTERM.
@@ -36,6 +52,7 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None
     """
     node = None
     code = 0
+    sys.unraisablehook = _quiet_teardown_hook(sys.unraisablehook)
     try:
         rclpy.init(args=args)
         node = factory()

@@ -3,8 +3,9 @@ Graph readiness for a lossless lockstep start.
 
 A lockstep run must not begin before every node's subscriptions are matched with their
 publishers, or step 0's messages are lost and the run differs from the headless one. Each node
-announces its name on the latched topic :data:`READY_TOPIC` once all its input subscriptions
-have a matched publisher; the sim (parameter ``wait_for_nodes``) and tools wait for the names.
+announces its name on :data:`READY_TOPIC` once all its input subscriptions have a matched
+publisher, and repeats it every 0.5 s (latching alone proved unreliable for late joiners across
+several writers); the sim (parameter ``wait_for_nodes``) and tools wait for the names.
 """
 
 from __future__ import annotations
@@ -42,7 +43,11 @@ class ReadyAnnouncer:
             self._pub.publish(String(data=self.node.get_name()))
             self.ready = True
             self._timer.cancel()
+            self._timer = self.node.create_timer(0.5, self._repeat)
             self.node.get_logger().info(f'inputs matched ({len(subs)} subscriptions): ready')
+
+    def _repeat(self) -> None:
+        self._pub.publish(String(data=self.node.get_name()))
 
 
 class ReadyWatcher:

@@ -174,7 +174,9 @@ class Recorder:
 
             from ethd_ros.ready import READY_TOPIC, ready_qos
             self._ready_pub = self.node.create_publisher(String, READY_TOPIC, ready_qos())
-            self._ready_pub.publish(String(data=self.node.get_name()))
+            announce = String(data=self.node.get_name())
+            self._ready_pub.publish(announce)
+            self.node.create_timer(0.5, lambda: self._ready_pub.publish(announce))
             self.node.get_logger().info(f'all {len(self.args.wait_topics)} topics matched')
 
     def close(self) -> None:
