@@ -121,8 +121,8 @@ class ControllerNode(Node):
 
     def _apply(self, values: dict[str, Any], changed: set[str]) -> None:
         old = self.ctl.mode
-        self.ctl.set_params(**{f.name: getattr(controller_params(values), f.name)
-                               for f in fields(ControllerParams)})
+        new = controller_params(values)
+        self.ctl.set_params(**{f.name: getattr(new, f.name) for f in fields(new)})
         if self.ctl.mode != old:
             self.get_logger().info(f'control_mode: {old} -> {self.ctl.mode} (from the next '
                                    'tick)')

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
 
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -203,11 +202,6 @@ class SimNode(Node):
         self.pub_truth.publish(truth)
         self.pub_js.publish(js)
         self._sent_wall = time.monotonic()
-
-    def stats(self) -> dict[str, Any]:
-        """Counters (for logs and tests)."""
-        return {'step': self.k, 'retries': self.retries, 'bad_torques': self.bad_torques,
-                'overruns': self.overruns}
 
 
 def main(args: list[str] | None = None) -> None:

@@ -46,6 +46,12 @@ def _stamp(msg: Any) -> float:
     return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
+def _bag_error(path: Path, what: str, exc: Exception) -> BagError:
+    """A one-line error naming the bag, what is wrong, and rosbags' first line about it."""
+    detail = str(exc).splitlines()[0] if str(exc) else 'no detail'
+    return BagError(f'{path}: {what} ({type(exc).__name__}: {detail})')
+
+
 def _reader(path: Path) -> AnyReader:
     if not path.exists():
         raise BagError(f'{path}: no such bag')
@@ -53,8 +59,7 @@ def _reader(path: Path) -> AnyReader:
         reader = AnyReader([path], default_typestore=typestore())
         reader.open()
     except Exception as exc:  # rosbags raises many types for corrupt input
-        raise BagError(f'{path}: not a readable rosbag2 bag ({type(exc).__name__}: '
-                       f'{str(exc).splitlines()[0] if str(exc) else "no detail"})') from None
+        raise _bag_error(path, 'not a readable rosbag2 bag', exc) from None
     return reader
 
 
@@ -109,8 +114,7 @@ def load_messages(path: str | Path, topics: list[str] | None = None
         try:
             msgs = [(c.topic, ts, bytes(raw)) for c, ts, raw in reader.messages(conns)]
         except Exception as exc:
-            raise BagError(f'{path}: truncated or corrupted ({type(exc).__name__}: '
-                           f'{str(exc).splitlines()[0] if str(exc) else "no detail"})') from None
+            raise _bag_error(path, 'truncated or corrupted', exc) from None
         return msgs, have
     finally:
         reader.close()
@@ -182,8 +186,7 @@ def read_recording(path: str | Path) -> Recording:
         except BagError:
             raise
         except Exception as exc:
-            raise BagError(f'{path}: truncated or corrupted ({type(exc).__name__}: '
-                           f'{str(exc).splitlines()[0] if str(exc) else "no detail"})') from None
+            raise _bag_error(path, 'truncated or corrupted', exc) from None
     finally:
         reader.close()
     ticks = sorted(rows['/ethd/controller_state'])

@@ -54,8 +54,9 @@ def _remaps(items: list[str]) -> dict[str, str]:
     return out
 
 
-def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str, int]:
-    """Publish the bag; the messages published per (output) topic."""
+def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]
+         ) -> tuple[dict[str, int], list[float]]:
+    """Publish the bag; the messages published per (output) topic, and each one's lateness (s)."""
     from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
@@ -87,7 +88,7 @@ def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str,
             break
         time.sleep(0.05)
     clock_period = int(1e9 / args.clock) if clock_pub else 0
-    late = stop.setdefault('lateness', [])
+    late: list[float] = []
     while True:
         wall0 = time.monotonic()
         next_clock = start
@@ -95,7 +96,7 @@ def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str,
             target = wall0 + (t - start) * 1e-9 / args.rate
             while True:
                 if stop['signal'] is not None:
-                    return counts
+                    return counts, late
                 now = time.monotonic()
                 if clock_pub is not None:
                     bag_now = start + int((now - wall0) * args.rate * 1e9)
@@ -111,7 +112,7 @@ def play(node: Any, args: argparse.Namespace, stop: dict[str, Any]) -> dict[str,
         if not args.loop:
             for pub in pubs.values():  # reliable: let the last messages be delivered
                 pub.wait_for_all_acked(Duration(seconds=2.0))
-            return counts
+            return counts, late
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     stop = init_with_stop_flag(raw)
     node = rclpy.create_node('ethd_player')
     try:
-        counts = play(node, args, stop)
+        counts, late = play(node, args, stop)
     except BagError as exc:
         print(f'play: error: {exc}', file=sys.stderr)
         return 2
@@ -134,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
         node.destroy_node()
         rclpy.try_shutdown()
     print(f'played {args.bag}: ' + ', '.join(f'{t} {n}' for t, n in sorted(counts.items())))
-    late = sorted(stop.get('lateness', []))
+    late.sort()
     if late:
         print(f'publish lateness: p50 {late[len(late) // 2] * 1e3:.3f} ms, p99 '
               f'{late[int(len(late) * 0.99)] * 1e3:.3f} ms, max {late[-1] * 1e3:.3f} ms')
