@@ -11,7 +11,6 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>ethd_msgs</exec_depend>
   <exec_depend>ethd_device</exec_depend>
-  <exec_depend>ethd_ring_driver</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-filterpy</exec_depend>
 

@@ -13,7 +13,6 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>ethd_msgs</exec_depend>
   <exec_depend>ethd_device</exec_depend>
-  <exec_depend>ethd_ring_driver</exec_depend>
   <exec_depend>ethd_estimator</exec_depend>
   <exec_depend>ethd_virtual_env</exec_depend>
   <exec_depend>ethd_controller</exec_depend>

@@ -15,9 +15,9 @@ from typing import NamedTuple
 import numpy as np
 
 from ethd_device.device import CONTROL_RATE, RING_RADIUS
+from ethd_device.ring_sensors import COUNT_MAX, CountModel
 from ethd_estimator.centre import CentreEstimate, circle_fit, contour_points, polygon_centre
 from ethd_estimator.kalman import FingerKalman
-from ethd_ring_driver.sensor_model import COUNT_MAX, CountModel
 
 METHODS = ('polygon', 'circle_fit')
 

@@ -22,9 +22,9 @@ from sensor_msgs.msg import JointState
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_RATE, DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_device.five_bar import ring_position
+from ethd_device.ring_sensors import scan_due
 from ethd_estimator.estimator import EstimatorConfig, FingerEstimate, FingerEstimator, Scan
 from ethd_msgs.msg import FingerState, ProximityScan
-from ethd_ring_driver.sensor_model import scan_due
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from ethd_device.ring_sensors import COUNT_MAX, CountModel, RingSensors, fit_count_model
 from ethd_estimator.centre import circle_fit, polygon_centre
 from ethd_estimator.estimator import EstimatorConfig, FingerEstimator, Scan
 from ethd_estimator.kalman import FingerKalman
-from ethd_ring_driver.sensor_model import COUNT_MAX, CountModel, RingSensors, fit_count_model
 
 SENSORS = RingSensors()
 

@@ -20,8 +20,8 @@ import numpy as np
 from rclpy.node import Node
 
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_COUNT, SENSOR_RATE
+from ethd_device.ring_sensors import RingSensors, scan_due
 from ethd_msgs.msg import FingerTruth, ProximityScan
-from ethd_ring_driver.sensor_model import RingSensors, scan_due
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos

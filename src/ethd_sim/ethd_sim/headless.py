@@ -18,8 +18,8 @@ import numpy as np
 from ethd_controller.controller import ControlInputs, Controller
 from ethd_device.device import DeviceParams
 from ethd_device.five_bar import fk
+from ethd_device.ring_sensors import RingSensors, scan_due
 from ethd_estimator.estimator import FingerEstimator, Scan
-from ethd_ring_driver.sensor_model import RingSensors, scan_due
 from ethd_sim.physics import Physics
 from ethd_sim.scenario import Scenario
 
