@@ -1,24 +1,26 @@
 """
 The /ethd_controller node: the switch or the smooth law at the control rate.
 
-Subscribes ``/joint_states``, ``/ethd/finger`` and ``/ethd/contact``; publishes
-``/ethd/joint_torques`` (sensor_msgs/JointState, effort = saturated torques, N.m) and
-``/ethd/controller_state`` once per tick. ``control_mode`` (switch | smooth) and every gain can
+Subscribes ``joint_states``, ``ethd/finger`` and ``ethd/contact``; publishes
+``ethd/joint_torques`` (sensor_msgs/JointState, effort = saturated torques, N.m) and
+``ethd/controller_state`` once per tick (relative names: ``/joint_states``, ``/ethd/...`` in
+the root namespace). ``control_mode`` (switch | smooth) and every gain can
 be changed at run time (``ros2 param set`` / ``ethd param set``); a change takes effect at the
 next tick, atomically, and is logged. Inputs older than ``stale_timeout`` (or a proximity
 measurement older than ``measurement_timeout``), missing, or holding NaN/inf give zero torque
 with the reason in the state; the law resumes by itself when fresh data returns.
 
-Real time: a ``rate`` Hz wall timer with the latest inputs. Lockstep: tick k runs when the
-joint state, finger estimate and contact of step k are all in (a missing one counts as stale
-after ``lockstep_timeout`` s of wall time).
+Tick k runs when the joint state, the finger estimate and the contact of step k are all in
+(:mod:`ethd_ros.ticks`): the loop is paced by the sim's joint states, in real time as in
+lockstep. A missing input counts as stale after ``tick_timeout`` (real time) or
+``lockstep_timeout`` (lockstep) s of wall time. Outputs carry the stamp of the step's joint
+state; in real time the input ages are taken at the wall-clock time of the tick.
 """
 
 from __future__ import annotations
 
 from dataclasses import fields
 import math
-import time
 from typing import Any
 
 from rclpy.node import Node
@@ -39,7 +41,8 @@ from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, point, to_ns, vec
-from ethd_ros.tick_gate import TickGate
+from ethd_ros.tick_gate import Tick
+from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
 
 JOINT_NAMES = ['joint1', 'joint2']
 D = ControllerParams()
@@ -71,12 +74,9 @@ PARAMS = [
           'this: zero torque', lo=1e-4, hi=10.0),
     Param('measurement_timeout', D.measurement_timeout, 's, last proximity measurement older '
           'than this: zero torque', lo=1e-4, hi=10.0),
-    Param('rate', float(CONTROL_RATE), 'Hz, control rate', lo=1.0, hi=100000.0,
-          read_only=True),
-    Param('timing', 'realtime', 'realtime: wall-clock timer, latest inputs; lockstep: one tick '
-          'per sim step', choices=('realtime', 'lockstep'), read_only=True),
-    Param('lockstep_timeout', 0.5, 's of wall time a lockstep tick waits for its inputs',
-          lo=0.001, hi=60.0, read_only=True),
+    Param('rate', float(CONTROL_RATE), "Hz, control rate (the sim's step rate: sets the "
+          'period of the filtered differences)', lo=1.0, hi=100000.0, read_only=True),
+    *timing_params('the finger estimate and the contact of its step'),
 ]
 _FIELDS = {f.name for f in fields(ControllerParams)}
 
@@ -100,23 +100,13 @@ class ControllerNode(Node):
         self.ctl = Controller(controller_params(p.values))
         self.lockstep = p['timing'] == 'lockstep'
         qos = stream_qos(self.lockstep)
-        self.pub_tau = self.create_publisher(JointState, '/ethd/joint_torques', qos)
-        self.pub_state = self.create_publisher(ControllerState, '/ethd/controller_state', qos)
-        self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
-        self.create_subscription(FingerState, '/ethd/finger', self._on_finger, qos)
-        self.create_subscription(ContactState, '/ethd/contact', self._on_contact, qos)
+        self.pub_tau = self.create_publisher(JointState, 'ethd/joint_torques', qos)
+        self.pub_state = self.create_publisher(ControllerState, 'ethd/controller_state', qos)
+        self.ticks = TickInputs(self, p, self._on_tick, {
+            'finger': (FingerState, 'ethd/finger'), 'contact': (ContactState, 'ethd/contact')})
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.seq = 0
-        self._joints: JointState | None = None
-        self._finger: FingerState | None = None
-        self._contact: ContactState | None = None
-        self._last: tuple[JointState, ControllerState] | None = None
         self._was_ok = True
-        if self.lockstep:
-            self.gate = TickGate(p['lockstep_timeout'])
-            self.create_timer(0.05, self._release)
-        else:
-            self.create_timer(1.0 / p['rate'], self._realtime_tick)
         self.get_logger().info(f"control_mode {self.ctl.mode}, timing {p['timing']}")
 
     def _apply(self, values: dict[str, Any], changed: set[str]) -> None:
@@ -127,51 +117,15 @@ class ControllerNode(Node):
             self.get_logger().info(f'control_mode: {old} -> {self.ctl.mode} (from the next '
                                    'tick)')
 
-    # --- inputs -------------------------------------------------------------------------------
-    def _on_joints(self, msg: JointState) -> None:
-        if not self.lockstep:
-            self._joints = msg
-            return
-        stamp = to_ns(msg.header.stamp)
-        state = self.gate.open(stamp, {'finger', 'contact'}, time.monotonic())
-        if state == 'duplicate':
-            if self._last is not None and to_ns(self._last[0].header.stamp) == stamp:
-                self.pub_tau.publish(self._last[0])
-                self.pub_state.publish(self._last[1])
-            return
-        self.gate.put('joints', stamp, msg)
-        self._release()
-
-    def _on_finger(self, msg: FingerState) -> None:
-        if self.lockstep:
-            self.gate.put('finger', to_ns(msg.header.stamp), msg)
-            self._release()
-        else:
-            self._finger = msg
-
-    def _on_contact(self, msg: ContactState) -> None:
-        if self.lockstep:
-            self.gate.put('contact', to_ns(msg.header.stamp), msg)
-            self._release()
-        else:
-            self._contact = msg
-
     # --- ticks --------------------------------------------------------------------------------
-    def _release(self) -> None:
-        for tick in self.gate.pop(time.monotonic()):
-            self._tick(tick.stamp, tick.inputs.get('joints'), tick.inputs.get('finger'),
-                       tick.inputs.get('contact'))
+    def _on_tick(self, tick: Tick) -> None:
+        now = tick.stamp if self.lockstep else self.get_clock().now().nanoseconds
+        got = tick.inputs
+        out = self.ctl.step(inputs(now, got.get(TRIGGER), got.get('finger'), got.get('contact')))
+        self._tick_publish(tick.stamp, out)
 
-    def _realtime_tick(self) -> None:
-        self._tick(self.get_clock().now().nanoseconds, self._joints, self._finger,
-                   self._contact)
-
-    def _tick(self, now: int, js: JointState | None, fs: FingerState | None,
-              cs: ContactState | None) -> None:
-        self._tick_publish(now, self.ctl.step(inputs(now, js, fs, cs)))
-
-    def _tick_publish(self, now: int, out: ControlOutput) -> None:
-        stamp = from_ns(now)
+    def _tick_publish(self, stamp_ns: int, out: ControlOutput) -> None:
+        stamp = from_ns(stamp_ns)
         tau = JointState(name=JOINT_NAMES, effort=[float(out.torque[0]), float(out.torque[1])])
         tau.header.stamp = stamp
         tau.header.frame_id = 'base'
@@ -185,7 +139,7 @@ class ControllerNode(Node):
         st.header = tau.header
         self.pub_tau.publish(tau)
         self.pub_state.publish(st)
-        self._last = (tau, st)
+        self.ticks.sent(stamp_ns, (self.pub_tau, tau), (self.pub_state, st))
         self.seq += 1
         ok = out.status == STATUS_OK
         if not ok:

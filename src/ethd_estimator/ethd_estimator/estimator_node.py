@@ -1,25 +1,26 @@
 """
 The /ethd_estimator node: proximity scans (300 Hz) -> finger estimate at the 1 kHz control rate.
 
-Subscribes ``/ethd/proximity`` and ``/joint_states`` (the ring pose at each scan, by forward
-kinematics of the encoder angles). Publishes ``/ethd/finger`` once per control tick: the
-Kalman prediction, with every scan that arrived since the last tick fused in order.
+Subscribes ``ethd/proximity`` and ``joint_states`` (the ring pose at each scan, by forward
+kinematics of the encoder angles). Publishes ``ethd/finger`` once per step of the sim's
+``joint_states``, stamped like it: the Kalman prediction to that step, with every scan that
+arrived since the last step fused in order (relative names: ``/ethd/...`` in the root
+namespace).
 
-Real time: a ``rate`` Hz wall timer. Lockstep: tick k runs when ``/joint_states`` of step k and,
-when a scan is due at k (same schedule as the ring driver), that scan have come.
+Real time: each joint state is a tick; the scans are fused as they came. Lockstep: tick k runs
+when ``joint_states`` of step k and, when a scan is due at k (the ring driver's schedule), that
+scan have come (:mod:`ethd_ros.ticks`).
 """
 
 from __future__ import annotations
 
 from collections import deque
 import math
-import time
 
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 
-from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_RATE, DeviceParams
+from ethd_device.device import CONTROL_RATE, SENSOR_RATE, DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_device.five_bar import ring_position
 from ethd_device.ring_sensors import scan_due
@@ -30,28 +31,29 @@ from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, point, to_ns, vec
-from ethd_ros.tick_gate import TickGate
+from ethd_ros.tick_gate import Tick
+from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
 
 METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.METHOD_CIRCLE_FIT}
+D = EstimatorConfig()
 
 PARAMS = [
-    Param('method', 'polygon', 'polygon: centre of the polygon of the contour points (the '
+    Param('method', D.method, 'polygon: centre of the polygon of the contour points (the '
           'paper); circle_fit: least-squares circle (also estimates the radius)',
-          choices=('polygon', 'circle_fit')),
-    Param('min_sensors', 5, 'fewest usable sensors for a scan to be used', lo=3, hi=64),
-    Param('accel_std', 10.0, 'm/s^2, Kalman process noise (white acceleration)', lo=1e-6,
-          hi=1e4, read_only=True),
-    Param('meas_std', 1.5e-4, 'm, Kalman measurement noise', lo=1e-9, hi=0.1, read_only=True),
-    Param('ring_radius', RING_RADIUS, 'm, radius of the sensor circle', lo=0.001, hi=0.1,
+          choices=tuple(METHOD_IDS)),
+    Param('min_sensors', D.min_sensors, 'fewest usable sensors for a scan to be used', lo=3,
+          hi=64),
+    Param('accel_std', D.accel_std, 'm/s^2, Kalman process noise (white acceleration)',
+          lo=1e-6, hi=1e4, read_only=True),
+    Param('meas_std', D.meas_std, 'm, Kalman measurement noise', lo=1e-9, hi=0.1,
+          read_only=True),
+    Param('ring_radius', D.ring_radius, 'm, radius of the sensor circle', lo=0.001, hi=0.1,
           read_only=True),
     Param('rate', float(CONTROL_RATE), 'Hz, estimate rate (the control rate)', lo=1.0,
           hi=100000.0, read_only=True),
     Param('sensor_rate', float(SENSOR_RATE), 'Hz, scan rate of the ring driver (lockstep '
           'schedule)', lo=1.0, hi=5000.0, read_only=True),
-    Param('timing', 'realtime', 'realtime: wall-clock timer; lockstep: one tick per sim step',
-          choices=('realtime', 'lockstep'), read_only=True),
-    Param('lockstep_timeout', 0.5, 's of wall time a lockstep tick waits for its scan', lo=0.001,
-          hi=60.0, read_only=True),
+    *timing_params('its scan'),
 ]
 
 
@@ -64,35 +66,44 @@ def _config(v: dict) -> EstimatorConfig:
         raise ConfigError(str(exc)) from None
 
 
+def valid_joints(msg: object) -> tuple[float, float] | None:
+    """The two joint angles of a JointState, or None when absent or not finite."""
+    q = tuple(msg.position[:2])
+    return q if len(q) == 2 and all(math.isfinite(v) for v in q) else None
+
+
 class EstimatorNode(Node):
     """Thin adapter around :class:`FingerEstimator`."""
 
     def __init__(self) -> None:
-        """Declare parameters, subscribe, start the tick source."""
+        """Declare parameters, subscribe."""
         super().__init__('ethd_estimator')
         self.params = p = NodeParams(self, PARAMS, validate=_config, apply=self._apply)
         self.est = FingerEstimator(_config(p.values))
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
-        qos = stream_qos(self.lockstep)
-        self.pub = self.create_publisher(FingerState, '/ethd/finger', qos)
-        self.create_subscription(ProximityScan, '/ethd/proximity', self._on_scan, qos)
-        self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
-        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
+        self.pub = self.create_publisher(FingerState, 'ethd/finger', stream_qos(self.lockstep))
         self.seq = 0
         self.bad_scans = 0
-        self._scans: deque[ProximityScan] = deque(maxlen=50)
+        self._scans: deque[ProximityScan] = deque(maxlen=50)   # real time: since last tick
         self._joints: deque[tuple[int, tuple[float, float]]] = deque(maxlen=200)
-        self._last: FingerState | None = None
         if self.lockstep:
-            self.gate = TickGate(p['lockstep_timeout'])
-            self.create_timer(0.05, self._release)
+            self.ticks = TickInputs(self, p, self._on_tick,
+                                    {'scan': (ProximityScan, 'ethd/proximity')}, self._required)
         else:
-            self.create_timer(1.0 / p['rate'], self._realtime_tick)
+            self.ticks = TickInputs(self, p, self._on_tick)
+            self.create_subscription(ProximityScan, 'ethd/proximity', self._on_scan,
+                                     stream_qos(False))
+        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
 
     def _apply(self, values: dict, changed: set[str]) -> None:
         # method and min_sensors: the Kalman state is kept, the next scan uses the new config
         self.est.config = _config(values)
+
+    def _required(self, stamp: int) -> frozenset[str]:
+        k = int(round(stamp * self.params['rate'] / 1e9))
+        due = scan_due(k, self.params['rate'], self.params['sensor_rate'])
+        return frozenset({'scan'}) if due else frozenset()
 
     # --- inputs -------------------------------------------------------------------------------
     def _valid_scan(self, msg: ProximityScan) -> bool:
@@ -106,43 +117,13 @@ class EstimatorNode(Node):
         return ok
 
     def _on_scan(self, msg: ProximityScan) -> None:
-        if not self._valid_scan(msg):
-            return
-        if self.lockstep:
-            self.gate.put('scan', to_ns(msg.header.stamp), msg)
-            self._release()
-        else:
+        if self._valid_scan(msg):
             self._scans.append(msg)
-
-    def _on_joints(self, msg: JointState) -> None:
-        q = tuple(msg.position[:2])
-        stamp = to_ns(msg.header.stamp)
-        if not self.lockstep:
-            if len(q) == 2 and all(math.isfinite(v) for v in q):
-                self._joints.append((stamp, q))
-            return
-        k = int(round(stamp * self.params['rate'] / 1e9))
-        due = scan_due(k, self.params['rate'], self.params['sensor_rate'])
-        state = self.gate.open(stamp, {'scan'} if due else set(), time.monotonic())
-        if state == 'duplicate':
-            if self._last is not None and to_ns(self._last.header.stamp) == stamp:
-                self.pub.publish(self._last)
-            return
-        self.gate.put('joints', stamp, q)
-        self._release()
 
     # --- ticks --------------------------------------------------------------------------------
     def _scan(self, msg: ProximityScan, ring: tuple[float, float]) -> Scan:
         return Scan(np.asarray(msg.counts, dtype=np.uint16), np.asarray(msg.angles), ring,
                     to_ns(msg.header.stamp) * 1e-9)
-
-    def _release(self) -> None:
-        for tick in self.gate.pop(time.monotonic()):
-            t = tick.stamp * 1e-9
-            ring = ring_position(self.geometry, tick.inputs.get('joints', ()))
-            scan = tick.inputs.get('scan')
-            fe = self.est.tick(t, self._scan(scan, ring) if scan is not None else None)
-            self._publish(tick.stamp, fe)
 
     def _ring_at_stamp(self, stamp: int) -> tuple[float, float]:
         """Ring pose from the newest joint state at or before ``stamp`` (else the oldest)."""
@@ -153,16 +134,25 @@ class EstimatorNode(Node):
                 break
         return ring_position(self.geometry, best) if best is not None else (math.nan, math.nan)
 
-    def _realtime_tick(self) -> None:
-        now = self.get_clock().now().nanoseconds
-        scans = list(self._scans)
-        self._scans.clear()
-        for msg in scans[:-1]:
-            s = self._scan(msg, self._ring_at_stamp(to_ns(msg.header.stamp)))
-            self.est.add_scan(s.counts, s.angles, s.ring_position, s.stamp)
-        last = scans[-1] if scans else None
-        scan = self._scan(last, self._ring_at_stamp(to_ns(last.header.stamp))) if last else None
-        self._publish(now, self.est.tick(now * 1e-9, scan))
+    def _on_tick(self, tick: Tick) -> None:
+        js = tick.inputs.get(TRIGGER)
+        if self.lockstep:
+            ring = ring_position(self.geometry, js.position if js is not None else ())
+            msg = tick.inputs.get('scan')
+            scan = self._scan(msg, ring) if msg is not None and self._valid_scan(msg) else None
+        else:
+            q = valid_joints(js) if js is not None else None
+            if q is not None:
+                self._joints.append((tick.stamp, q))
+            scans = list(self._scans)
+            self._scans.clear()
+            for msg in scans[:-1]:
+                s = self._scan(msg, self._ring_at_stamp(to_ns(msg.header.stamp)))
+                self.est.add_scan(s.counts, s.angles, s.ring_position, s.stamp)
+            last = scans[-1] if scans else None
+            scan = (self._scan(last, self._ring_at_stamp(to_ns(last.header.stamp)))
+                    if last is not None else None)
+        self._publish(tick.stamp, self.est.tick(tick.stamp * 1e-9, scan))
 
     def _publish(self, stamp: int, fe: FingerEstimate) -> None:
         msg = FingerState(seq=self.seq, valid=bool(fe.valid),
@@ -175,7 +165,7 @@ class EstimatorNode(Node):
         msg.header.stamp = from_ns(stamp)
         msg.header.frame_id = 'base'
         self.pub.publish(msg)
-        self._last = msg
+        self.ticks.sent(stamp, (self.pub, msg))
         self.seq += 1
 
 

@@ -1,9 +1,24 @@
-"""The shared ``main`` of the ETHD nodes: clean start-up errors, clean stop on SIGINT/SIGTERM."""
+"""
+The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up errors and stop.
+
+- Executor (``ETHD_EXECUTOR``): ``events`` (default), rclpy's EventsExecutor, driven by a loop
+  of ``spin_once`` (its ``spin()`` busy-loops at 100 % CPU and ignores SIGINT in rclpy 7.1.6);
+  ``single``, the SingleThreadedExecutor (about twice the CPU per message, kept as the
+  benchmark's baseline).
+- Scheduling: ``ETHD_RT_PRIORITY`` > 0 asks for SCHED_FIFO at that priority, ``ETHD_CPUS``
+  (e.g. ``1`` or ``0,1``) for a CPU affinity; a refusal is logged, never fatal. The garbage
+  collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
+  stay short.
+- A second SIGINT during teardown (a terminal's Ctrl-C reaches the whole process group, and
+  ``ros2 launch`` forwards one more) is ignored: no traceback.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+import gc
 import os
+import signal
 import sys
 
 import rclpy
@@ -12,19 +27,50 @@ from rclpy.node import Node
 
 from ethd_device.errors import EthdError
 
-#: Environment variable choosing the executor: 'single' (default) or 'events'.
+#: Environment variable choosing the executor: 'events' (default) or 'single'.
 EXECUTOR_ENV = 'ETHD_EXECUTOR'
+#: Environment variable: SCHED_FIFO priority (1-99) for the process; unset or 0: none.
+PRIORITY_ENV = 'ETHD_RT_PRIORITY'
+#: Environment variable: comma-separated CPUs the process may run on; unset: all.
+CPUS_ENV = 'ETHD_CPUS'
 
 
-def make_executor() -> Executor:
-    """The executor named by ``ETHD_EXECUTOR``: 'single' (default) or 'events'."""
-    kind = os.environ.get(EXECUTOR_ENV, 'single')
+def make_executor(context: rclpy.Context | None = None) -> Executor:
+    """The executor named by ``ETHD_EXECUTOR``: 'events' (default) or 'single'."""
+    kind = os.environ.get(EXECUTOR_ENV, 'events')
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
+        return EventsExecutor(context=context)
     if kind != 'single':
-        raise EthdError(f"{EXECUTOR_ENV}='{kind}': expected 'single' or 'events'")
-    return SingleThreadedExecutor()
+        raise EthdError(f"{EXECUTOR_ENV}='{kind}': expected 'events' or 'single'")
+    return SingleThreadedExecutor(context=context)
+
+
+def spin(executor: Executor, context: rclpy.Context | None = None) -> None:
+    """Spin ``executor`` until the context shuts down (``spin_once`` loop, see above)."""
+    ok = (context or rclpy.get_default_context()).ok
+    while ok():
+        executor.spin_once(timeout_sec=0.1)
+
+
+def tune_process(log: Callable[[str], None]) -> None:
+    """Apply ``ETHD_RT_PRIORITY`` / ``ETHD_CPUS`` (logging what was refused); freeze the GC."""
+    prio = os.environ.get(PRIORITY_ENV, '0').strip() or '0'
+    cpus = os.environ.get(CPUS_ENV, '').strip()
+    try:
+        if int(prio) > 0:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(prio)))
+            log(f'scheduling: SCHED_FIFO priority {prio}')
+    except (ValueError, OSError) as exc:
+        log(f'scheduling: {PRIORITY_ENV}={prio} refused ({exc}); normal priority')
+    try:
+        if cpus:
+            os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
+            log(f'scheduling: CPUs {cpus}')
+    except (ValueError, OSError) as exc:
+        log(f'scheduling: {CPUS_ENV}={cpus} refused ({exc}); all CPUs')
+    gc.collect()
+    gc.freeze()
 
 
 def _quiet_teardown_hook(default: object) -> object:
@@ -58,7 +104,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None
         node = factory()
         executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        tune_process(node.get_logger().info)
+        spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError as exc:
@@ -70,6 +117,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None
         print(f'error: {exc}', file=sys.stderr)
         code = 2
     finally:
+        for sig in (signal.SIGINT, signal.SIGTERM):  # a second Ctrl-C during teardown
+            signal.signal(sig, signal.SIG_IGN)
         if node is not None:
             close = getattr(node, 'close', None)
             if close is not None:
@@ -87,8 +136,6 @@ def init_with_stop_flag(args: list[str]) -> dict[str, int | None]:
     rclpy's own handlers are replaced by ones that only set ``flag['signal']``: the tool's loop
     checks it, then closes its files properly.
     """
-    import signal
-
     from rclpy.signals import SignalHandlerOptions
     flag: dict[str, int | None] = {'signal': None}
 

@@ -17,7 +17,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
-READY_TOPIC = '/ethd_graph/ready'
+#: Relative: a namespaced graph announces on ``/NS/ethd_graph/ready``.
+READY_TOPIC = 'ethd_graph/ready'
 
 
 def ready_qos() -> QoSProfile:

@@ -1,12 +1,18 @@
 """
-Lockstep tick gate: collect one tick's inputs by stamp, release the tick when all have come.
+Tick gate: collect one tick's inputs by stamp, release the tick when all have come.
 
-In lockstep (DESIGN.md section 5) every node is driven by the sim's ``/joint_states`` of step k
-and must use the inputs stamped with the same step time. Messages of different topics arrive in
-any order, so a node keeps them here, keyed by stamp (integer nanoseconds), and processes a tick
-once every input it needs for that stamp is in. If an input never comes (its publisher died),
-the tick is released after ``timeout`` seconds of wall time with that input listed as missing:
-the node then reports it stale (the controller commands zero torque) and the sim advances.
+Every node of the control chain is driven by the sim's ``joint_states`` of step k and uses the
+inputs stamped with the same step time (lockstep and real time alike: the estimator stamps its
+estimate with the joint state's stamp, the virtual environment its contact with the
+estimate's). Messages of different topics arrive in any order, so a node keeps them here, keyed
+by stamp (integer nanoseconds), and processes a tick once every input it needs for that stamp
+is in. If an input never comes (its publisher died), the tick is released after ``timeout``
+seconds of wall time with that input listed as missing: the node then reports it stale (the
+controller commands zero torque) and the sim advances.
+
+In real time (``supersede=True``) a tick that is still waiting when a later one is complete is
+dropped (counted in ``skipped``): its inputs will never come, since each topic arrives in order,
+and an output for it would be older than one already sent.
 
 Pure Python, no rclpy: the node passes its own wall-clock reading.
 """
@@ -27,22 +33,25 @@ class Tick(NamedTuple):
 class TickGate:
     """Per-stamp input collection with a wall-clock timeout; releases ticks in stamp order."""
 
-    def __init__(self, timeout: float, history: int = 1000) -> None:
+    def __init__(self, timeout: float, history: int = 1000, supersede: bool = False) -> None:
         """
         Create a gate.
 
         :param timeout: s of wall time a tick waits for missing inputs before it is released.
         :param history: most pending stamps kept (older ones are dropped).
+        :param supersede: drop a waiting tick once a later one is complete (real time).
         """
         if not timeout > 0:
             raise ValueError('timeout must be > 0')
         self.timeout = timeout
         self.history = history
+        self.supersede = supersede
         self.last_done = -1                          # stamp of the last released tick
         self._pending: dict[int, dict[str, Any]] = {}
         self._open: dict[int, tuple[frozenset[str], float]] = {}
         self.timed_out = 0                           # ticks released with inputs missing
         self.late = 0                                # inputs dropped: their tick was released
+        self.skipped = 0                             # ticks dropped: a later one was complete
 
     def open(self, stamp: int, required: frozenset[str] | set[str], now: float) -> str:
         """
@@ -74,12 +83,19 @@ class TickGate:
     def pop(self, now: float) -> list[Tick]:
         """Release every complete or timed-out tick, oldest first (a waiting one blocks)."""
         out: list[Tick] = []
-        for stamp in sorted(self._open):
+        order = sorted(self._open)
+        for i, stamp in enumerate(order):
             required, opened = self._open[stamp]
             inputs = self._pending.get(stamp, {})
             missing = tuple(sorted(required - inputs.keys()))
             if missing and now - opened < self.timeout:
-                break
+                if not (self.supersede and any(self._complete(s) for s in order[i + 1:])):
+                    break
+                self.skipped += 1
+                del self._open[stamp]
+                self._pending.pop(stamp, None)
+                self.last_done = stamp
+                continue
             if missing:
                 self.timed_out += 1
             del self._open[stamp]
@@ -89,3 +105,12 @@ class TickGate:
         for old in [s for s in self._pending if s <= self.last_done]:
             del self._pending[old]
         return out
+
+    def _complete(self, stamp: int) -> bool:
+        required, _ = self._open[stamp]
+        return required <= self._pending.get(stamp, {}).keys()
+
+    @property
+    def waiting(self) -> int:
+        """Ticks opened and not released yet."""
+        return len(self._open)

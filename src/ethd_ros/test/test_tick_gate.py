@@ -49,3 +49,24 @@ def test_resent_tick_is_a_duplicate_and_late_inputs_are_dropped():
 def test_timeout_must_be_positive():
     with pytest.raises(ValueError):
         TickGate(timeout=0.0)
+
+
+def test_realtime_gate_drops_a_waiting_tick_once_a_later_one_is_complete():
+    g = TickGate(timeout=0.5, supersede=True)
+    g.open(1000, {'finger'}, 0.0)
+    g.open(2000, {'finger'}, 0.0)
+    g.put('finger', 2000, 'f2')     # finger of tick 1000 never comes
+    (tick,) = g.pop(0.0)
+    assert tick.stamp == 2000 and tick.missing == ()
+    assert g.skipped == 1 and g.timed_out == 0
+    assert g.put('finger', 1000, 'late') is False  # older than what was released
+
+
+def test_lockstep_gate_never_supersedes():
+    g = TickGate(timeout=0.5)
+    g.open(1000, {'finger'}, 0.0)
+    g.open(2000, {'finger'}, 0.0)
+    g.put('finger', 2000, 'f2')
+    assert g.pop(0.1) == [] and g.waiting == 2
+    (t1, t2) = g.pop(0.6)
+    assert (t1.stamp, t1.missing, t2.stamp, t2.missing) == (1000, ('finger',), 2000, ())

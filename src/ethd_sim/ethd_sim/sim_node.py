@@ -1,19 +1,23 @@
 """
 The /ethd_sim node: stands in for the motors, the encoders and the operator's finger.
 
-Subscribes ``/ethd/joint_torques`` (sensor_msgs/JointState, effort = [tau1, tau2] N.m).
-Publishes ``/joint_states`` (quantised encoder positions, the drive's velocity estimate, the
-applied efforts), ``/ethd/finger_truth`` (ground truth) and, in lockstep, ``/clock``.
+Subscribes ``ethd/joint_torques`` (sensor_msgs/JointState, effort = [tau1, tau2] N.m).
+Publishes ``joint_states`` (quantised encoder positions, the drive's velocity estimate, the
+applied efforts), ``ethd/finger_truth`` (ground truth) and, in lockstep, ``/clock`` (relative
+names but ``/clock``: ``/joint_states``, ``/ethd/...`` in the root namespace).
 
 Timing (parameter ``timing``): ``realtime`` integrates one control period per wall-clock
 period with the latest torque (zero if it is older than ``torque_timeout``: the drive's
-watchdog); ``lockstep`` publishes step k, then waits for the torque stamped with step k before it
-integrates and publishes step k+1 (it re-sends step k after ``lockstep_retry`` s of silence).
+watchdog), from a thread of its own that sleeps to absolute deadlines (the motor driver's clock
+on a real device: it paces the whole chain); ``lockstep`` publishes step k, then waits for the
+torque stamped with step k before it integrates and publishes step k+1 (it re-sends step k
+after ``lockstep_retry`` s of silence).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 import time
 
 from rclpy.node import Node
@@ -42,7 +46,7 @@ PARAMS = [
           'by zero (drive watchdog)', lo=0.001, hi=10.0),
     Param('wait_subscribers', 3, '/joint_states subscribers to wait for before step 0 (then '
           '0.5 s more for the other matches)', lo=0, hi=100, read_only=True),
-    Param('wait_for_nodes', '', 'comma-separated node names to wait for on /ethd_graph/ready '
+    Param('wait_for_nodes', '', 'comma-separated node names to wait for on ethd_graph/ready '
           '(each announces itself once its inputs are matched) before step 0, e.g. '
           "'ethd_estimator,ethd_controller'; empty: do not wait", read_only=True),
     Param('lockstep_retry', 1.0, 's, lockstep: re-send the current step when its torque has '
@@ -71,11 +75,12 @@ class SimNode(Node):
         self.retries = 0
         self.overruns = 0
         qos = stream_qos(self.lockstep)
-        self.pub_js = self.create_publisher(JointState, '/joint_states', qos)
-        self.pub_truth = self.create_publisher(FingerTruth, '/ethd/finger_truth', qos)
+        self.pub_js = self.create_publisher(JointState, 'joint_states', qos)
+        self.pub_truth = self.create_publisher(FingerTruth, 'ethd/finger_truth', qos)
         self.pub_clock = (self.create_publisher(Clock, '/clock', clock_qos())
                           if self.lockstep else None)
-        self.create_subscription(JointState, '/ethd/joint_torques', self._on_torque, qos)
+        self.sub_torque = self.create_subscription(JointState, 'ethd/joint_torques',
+                                                   self._on_torque, qos)
         self._torque = (0.0, 0.0)
         self._torque_wall = -math.inf
         self._sent_wall = 0.0
@@ -84,8 +89,7 @@ class SimNode(Node):
         self.graph_ready = ReadyWatcher(
             self, [n.strip() for n in self.params['wait_for_nodes'].split(',')])
         self._wait_timer = self.create_timer(0.05, self._wait_and_start)
-        if not self.lockstep:
-            self.create_timer(self.dt, self._realtime_tick)
+        self._loop: threading.Thread | None = None
         self.get_logger().info(
             f"scenario '{self.scn.name}' ({self.scn.duration:g} s), timing "
             f"{self.params['timing']}")
@@ -122,12 +126,13 @@ class SimNode(Node):
             need = self.params['wait_subscribers']
             if (self.pub_js.get_subscription_count() < need
                     or self.pub_truth.get_subscription_count() < 1
-                    or self.count_publishers('/ethd/joint_torques') < 1
+                    or self.sub_torque.get_publisher_count() < 1
                     or not self.graph_ready.ready):
                 self.get_logger().info(
-                    f'waiting for the graph: /joint_states has '
+                    f'waiting for the graph: joint_states has '
                     f'{self.pub_js.get_subscription_count()}/{need} subscribers, '
-                    f"{self.count_publishers('/ethd/joint_torques')} torque publisher(s), "
+                    f'{self.sub_torque.get_publisher_count()} torque publisher(s), '
+
                     f"not ready yet: {', '.join(self.graph_ready.missing()) or 'none'}",
                     throttle_duration_sec=5.0)
                 return
@@ -140,6 +145,10 @@ class SimNode(Node):
             self.get_logger().info('graph connected: starting')
             self._t0 = time.monotonic()
             self._publish()
+            if not self.lockstep:
+                self._loop = threading.Thread(target=self._realtime_loop, name='ethd_sim_loop',
+                                              daemon=True)
+                self._loop.start()
             return
         silent = time.monotonic() - self._sent_wall
         if self.lockstep and not self.done and silent > self.params['lockstep_retry']:
@@ -150,24 +159,32 @@ class SimNode(Node):
             self._publish()
 
     # --- realtime -----------------------------------------------------------------------------
-    def _realtime_tick(self) -> None:
-        if self.done or not self._started:
-            return
-        due = int((time.monotonic() - self._t0) / self.dt)
-        behind = due - self.k
-        if behind <= 0:
-            return
-        if behind > 10:  # catch up at most 10 periods per callback; the rest is lost time
-            self.overruns += behind - 10
-            self._t0 += (behind - 10) * self.dt
-            behind = 10
-        fresh = time.monotonic() - self._torque_wall <= self.params['torque_timeout']
-        tau = self._torque if fresh else (0.0, 0.0)
-        for _ in range(behind):
-            self._advance(tau)
-            if self.done:
-                return
-        self._publish()
+    def _realtime_loop(self) -> None:
+        """One step per period, at absolute deadlines; late by > 10 periods: the time is lost."""
+        deadline = self._t0
+        try:
+            while not self.done and self.context.ok():
+                deadline += self.dt
+                delay = deadline - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+                elif delay < -10 * self.dt:
+                    lost = int(-delay / self.dt)
+                    self.overruns += lost
+                    deadline += lost * self.dt
+                fresh = time.monotonic() - self._torque_wall <= self.params['torque_timeout']
+                self._advance(self._torque if fresh else (0.0, 0.0))
+                if not self.done:
+                    self._publish()
+        except Exception:  # the context went down under a publish: a stop, not a failure
+            if self.context.ok():
+                raise
+
+    def close(self) -> None:
+        """Stop the real-time loop before the node goes."""
+        self.done = True
+        if self._loop is not None:
+            self._loop.join(timeout=1.0)
 
     # --- shared -------------------------------------------------------------------------------
     def _advance(self, tau: tuple[float, float]) -> None:

@@ -1,10 +1,11 @@
 """
 The /ethd_virtual_env node: distances and normals of the finger's and the ring's avatars.
 
-Subscribes ``/ethd/finger`` (estimated finger centre), ``/joint_states`` (ring centre by forward
-kinematics) and ``/ethd/controller_state`` (forces, for the markers only). Publishes
-``/ethd/contact`` once per finger estimate, stamped like it, and ``/ethd/markers`` at
-``marker_rate`` Hz (of wall time; in lockstep of sim time). The scene comes from
+Subscribes ``ethd/finger`` (estimated finger centre), ``joint_states`` (ring centre by forward
+kinematics) and ``ethd/controller_state`` (forces, for the markers only). Publishes
+``ethd/contact`` once per step, when the finger estimate of the step's joint state has come,
+stamped like both (:mod:`ethd_ros.ticks`), and ``ethd/markers`` every 1/``marker_rate`` s of
+the steps' stamps (relative names: ``/ethd/...`` in the root namespace). The scene comes from
 ``scene_file`` (a scene YAML, or a scenario YAML's ``scene`` section); setting ``scene_file``
 at run time loads the new file, and a file that does not load is refused with the reason,
 keeping the old scene.
@@ -14,10 +15,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-import time
 
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from ethd_device.device import RING_RADIUS, DeviceParams
@@ -29,7 +28,8 @@ from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import marker_qos, stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, point, to_ns, vec
-from ethd_ros.tick_gate import TickGate
+from ethd_ros.tick_gate import Tick
+from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
 from ethd_virtual_env.markers import state_markers
 from ethd_virtual_env.scene import Scene, load_scene
 
@@ -50,10 +50,7 @@ PARAMS = [
           lo=0.001, hi=0.1, read_only=True),
     Param('marker_rate', 30.0, 'Hz, RViz marker rate (0: no markers)', lo=0.0, hi=1000.0,
           read_only=True),
-    Param('timing', 'realtime', 'realtime: one contact per finger estimate; lockstep: one per '
-          'sim step', choices=('realtime', 'lockstep'), read_only=True),
-    Param('lockstep_timeout', 0.5, 's of wall time a lockstep tick waits for the finger '
-          'estimate', lo=0.001, hi=60.0, read_only=True),
+    *timing_params('the finger estimate of its step'),
 ]
 
 
@@ -73,25 +70,14 @@ class VirtualEnvNode(Node):
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
         qos = stream_qos(self.lockstep)
-        self.pub = self.create_publisher(ContactState, '/ethd/contact', qos)
-        self.create_subscription(FingerState, '/ethd/finger', self._on_finger, qos)
-        self.create_subscription(JointState, '/joint_states', self._on_joints, qos)
+        self.pub = self.create_publisher(ContactState, 'ethd/contact', qos)
+        self.ticks = TickInputs(self, p, self._on_tick, {'finger': (FingerState, 'ethd/finger')})
         self.seq = 0
-        self._ring = (math.nan, math.nan)
-        self._finger = (math.nan, math.nan)
-        self._ring_drawn = (math.nan, math.nan)
-        self._forces = ((math.nan, math.nan), (math.nan, math.nan))
-        self._stamp = 0
-        self._last: ContactState | None = None
-        if self.lockstep:
-            self.gate = TickGate(p['lockstep_timeout'])
-            self.create_timer(0.05, self._release)
+        self._marker_due: tuple[int, tuple[float, float], tuple[float, float]] | None = None
         if p['marker_rate'] > 0:
-            self.pub_markers = self.create_publisher(MarkerArray, '/ethd/markers', marker_qos())
-            self.create_subscription(ControllerState, '/ethd/controller_state', self._on_state,
-                                     stream_qos(self.lockstep))
-            if not self.lockstep:  # lockstep: every 1/marker_rate s of sim time, in _publish
-                self.create_timer(1.0 / p['marker_rate'], self._markers)
+            self.pub_markers = self.create_publisher(MarkerArray, 'ethd/markers', marker_qos())
+            self.create_subscription(ControllerState, 'ethd/controller_state', self._on_state,
+                                     qos)
         self._next_marker = 0
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.get_logger().info(f'scene: {len(self.scene.objects)} object(s) '
@@ -110,36 +96,25 @@ class VirtualEnvNode(Node):
             self.get_logger().info(f'scene changed: {len(self.scene.objects)} object(s)')
 
     # --- inputs -------------------------------------------------------------------------------
-    def _on_joints(self, msg: JointState) -> None:
-        ring = ring_position(self.geometry, msg.position)
-        if not self.lockstep:
-            self._ring = ring
-            return
-        stamp = to_ns(msg.header.stamp)
-        state = self.gate.open(stamp, {'finger'}, time.monotonic())
-        if state == 'duplicate':
-            if self._last is not None and to_ns(self._last.header.stamp) == stamp:
-                self.pub.publish(self._last)
-            return
-        self.gate.put('ring', stamp, ring)
-        self._release()
-
-    def _on_finger(self, msg: FingerState) -> None:
-        f = (msg.position_base.x, msg.position_base.y)
-        if not self.lockstep:
-            self._publish(to_ns(msg.header.stamp), f, self._ring)
-            return
-        self.gate.put('finger', to_ns(msg.header.stamp), f)
-        self._release()
-
     def _on_state(self, msg: ControllerState) -> None:
-        self._forces = ((msg.tracking_force.x, msg.tracking_force.y),
-                        (msg.env_force.x, msg.env_force.y))
+        """Draw the markers of a due step with that step's forces: same data every run."""
+        due = self._marker_due
+        if due is None or to_ns(msg.header.stamp) < due[0]:
+            return
+        stamp, ring, finger = due
+        self._marker_due = None
+        p = self.params
+        self.pub_markers.publish(state_markers(
+            self.scene, from_ns(stamp), ring, p['ring_radius'], finger, p['finger_radius'],
+            (msg.tracking_force.x, msg.tracking_force.y), (msg.env_force.x, msg.env_force.y)))
 
-    def _release(self) -> None:
-        for tick in self.gate.pop(time.monotonic()):
-            self._publish(tick.stamp, tick.inputs.get('finger', (math.nan, math.nan)),
-                          tick.inputs.get('ring', (math.nan, math.nan)))
+    def _on_tick(self, tick: Tick) -> None:
+        js, fs = tick.inputs.get(TRIGGER), tick.inputs.get('finger')
+        ring = ring_position(self.geometry, js.position) if js is not None else \
+            (math.nan, math.nan)
+        finger = (fs.position_base.x, fs.position_base.y) if fs is not None else \
+            (math.nan, math.nan)
+        self._publish(tick.stamp, finger, ring)
 
     # --- outputs ------------------------------------------------------------------------------
     def _publish(self, stamp: int, finger: tuple[float, float],
@@ -156,17 +131,11 @@ class VirtualEnvNode(Node):
         msg.header.stamp = from_ns(stamp)
         msg.header.frame_id = 'base'
         self.pub.publish(msg)
-        self._last = msg
-        self._finger, self._ring_drawn, self._stamp = finger, ring, stamp
+        self.ticks.sent(stamp, (self.pub, msg))
         self.seq += 1
-        if self.lockstep and p['marker_rate'] > 0 and stamp >= self._next_marker:
-            self._markers()
+        if p['marker_rate'] > 0 and stamp >= self._next_marker:
+            self._marker_due = (stamp, ring, finger)  # drawn when its controller state comes
             self._next_marker = stamp + int(1e9 / p['marker_rate'])
-
-    def _markers(self) -> None:
-        self.pub_markers.publish(state_markers(
-            self.scene, from_ns(self._stamp), self._ring_drawn, self.params['ring_radius'],
-            self._finger, self.params['finger_radius'], *self._forces))
 
 
 def main(args: list[str] | None = None) -> None:

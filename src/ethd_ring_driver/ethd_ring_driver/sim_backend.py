@@ -1,0 +1,73 @@
+"""
+The simulation backend: the ring's sensors modelled at the simulated finger.
+
+Subscribes ``ethd/finger_truth`` (the sim's ground truth, one per sim step) and takes a scan
+at the first step at or after each sampling instant of ``rate`` Hz, stamped with that step's
+time: in lockstep the headless runner's schedule exactly (step k, :func:`scan_due`), in real
+time by the step stamps. Sampling on the truth's arrival means a scan is never taken from a
+stale truth: when the sim stops, the scans stop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ethd_device.ring_sensors import RingSensors, scan_due
+from ethd_msgs.msg import FingerTruth
+from ethd_ring_driver.backend import Publish
+from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import stream_qos
+from ethd_ros.stamps import to_ns
+
+PARAMS = [
+    Param('noise', True, 'sim backend: add the sensor noise model', read_only=True),
+    Param('seed', 0, 'sim backend: seed of the noise generator', lo=0, hi=2**31 - 1,
+          read_only=True),
+]
+
+
+class SimBackend:
+    """Scans of :class:`RingSensors` at the true finger pose."""
+
+    def __init__(self, node: object, params: NodeParams, publish: Publish) -> None:
+        """Subscribe the ground truth."""
+        self.node = node
+        self.params = params
+        self.publish = publish
+        self.lockstep = params['timing'] == 'lockstep'
+        self.sensors = RingSensors(ring_radius=params['ring_radius'],
+                                   count=params['sensor_count'])
+        self.rng = np.random.default_rng(params['seed']) if params['noise'] else None
+        self._last_stamp = -1
+        self._last_slot = -1
+        node.create_subscription(FingerTruth, 'ethd/finger_truth', self._on_truth,
+                                 stream_qos(self.lockstep))
+
+    def _due(self, stamp: int) -> bool:
+        p = self.params
+        if self.lockstep:
+            k = int(round(stamp * p['control_rate'] / 1e9))
+            return scan_due(k, p['control_rate'], p['rate'])
+        slot = math.floor(stamp * p['rate'] / 1e9 + 1e-9)
+        due, self._last_slot = slot != self._last_slot, slot
+        return due
+
+    def _on_truth(self, msg: FingerTruth) -> None:
+        stamp = to_ns(msg.header.stamp)
+        if stamp <= self._last_stamp:
+            return  # a re-sent step: its scan (if any) went out already
+        self._last_stamp = stamp
+        if not self._due(stamp):
+            return
+        pos = (msg.position_ring.x, msg.position_ring.y)
+        if not (math.isfinite(pos[0]) and math.isfinite(pos[1]) and math.isfinite(msg.radius)
+                and msg.radius > 0):
+            self.node.get_logger().warning('ignoring finger truth with NaN/inf or bad radius',
+                                           throttle_duration_sec=1.0)
+            return
+        self.publish(stamp, self.sensors.read(pos, msg.radius, self.rng))
+
+    def close(self) -> None:
+        """Nothing to release."""
