@@ -23,6 +23,7 @@ from dataclasses import fields
 import math
 from typing import Any
 
+import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -40,11 +41,13 @@ from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
-from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.stamps import to_ns
 from ethd_ros.tick_gate import Tick
 from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
+from ethd_ros.wire import M, WirePublisher, header, point, vec
 
 JOINT_NAMES = ['joint1', 'joint2']
+_EMPTY = np.zeros(0)
 D = ControllerParams()
 
 PARAMS = [
@@ -100,8 +103,8 @@ class ControllerNode(Node):
         self.ctl = Controller(controller_params(p.values))
         self.lockstep = p['timing'] == 'lockstep'
         qos = stream_qos(self.lockstep)
-        self.pub_tau = self.create_publisher(JointState, 'ethd/joint_torques', qos)
-        self.pub_state = self.create_publisher(ControllerState, 'ethd/controller_state', qos)
+        self.pub_tau = WirePublisher(self, JointState, 'ethd/joint_torques', qos)
+        self.pub_state = WirePublisher(self, ControllerState, 'ethd/controller_state', qos)
         self.ticks = TickInputs(self, p, self._on_tick, {
             'finger': (FingerState, 'ethd/finger'), 'contact': (ContactState, 'ethd/contact')})
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
@@ -125,18 +128,17 @@ class ControllerNode(Node):
         self._tick_publish(tick.stamp, out)
 
     def _tick_publish(self, stamp_ns: int, out: ControlOutput) -> None:
-        stamp = from_ns(stamp_ns)
-        tau = JointState(name=JOINT_NAMES, effort=[float(out.torque[0]), float(out.torque[1])])
-        tau.header.stamp = stamp
-        tau.header.frame_id = 'base'
-        st = ControllerState(
-            seq=self.seq, mode=out.mode, status=out.status, status_reason=out.reason,
-            beta=out.beta, switch_gain=out.switch_gain, d_finger=out.d_finger,
-            d_ring=out.d_ring, delta_x=vec(*out.delta_x), tracking_force=vec(*out.tracking_force),
-            env_force=vec(*out.env_force), ring_position=point(*out.ring),
-            finger_position=point(*out.finger), torque=list(tau.effort),
+        hdr = header(stamp_ns, 'base')
+        torque = np.array(out.torque, dtype=float)
+        tau = M.JointState(header=hdr, name=JOINT_NAMES, position=_EMPTY, velocity=_EMPTY,
+                           effort=torque)
+        st = M.ControllerState(
+            header=hdr, seq=self.seq, mode=out.mode, status=out.status,
+            status_reason=out.reason, beta=float(out.beta), switch_gain=float(out.switch_gain),
+            d_finger=float(out.d_finger), d_ring=float(out.d_ring), delta_x=vec(*out.delta_x),
+            tracking_force=vec(*out.tracking_force), env_force=vec(*out.env_force),
+            ring_position=point(*out.ring), finger_position=point(*out.finger), torque=torque,
             saturated=bool(out.saturated))
-        st.header = tau.header
         self.pub_tau.publish(tau)
         self.pub_state.publish(st)
         self.ticks.sent(stamp_ns, (self.pub_tau, tau), (self.pub_state, st))
@@ -153,12 +155,18 @@ def _age(now: int, stamp_ns: int | None) -> float:
     return math.inf if stamp_ns is None else (now - stamp_ns) * 1e-9
 
 
-def inputs(now: int, js: JointState | None, fs: FingerState | None,
-           cs: ContactState | None) -> ControlInputs:
-    """The core's inputs from the latest messages (missing ones are infinitely old)."""
+def inputs(now: int, js: Any, fs: Any, cs: Any) -> ControlInputs:
+    """
+    The core's inputs from one tick's messages (missing ones, None, are infinitely old).
+
+    :param js: sensor_msgs/JointState, ``fs`` ethd_msgs/FingerState, ``cs``
+        ethd_msgs/ContactState (rosbags or rclpy objects).
+    """
     nan2 = (math.nan, math.nan)
-    q = tuple(js.position[:2]) if js is not None and len(js.position) >= 2 else nan2
-    dq = tuple(js.velocity[:2]) if js is not None and len(js.velocity) >= 2 else nan2
+    q = (float(js.position[0]), float(js.position[1])) \
+        if js is not None and len(js.position) >= 2 else nan2
+    dq = (float(js.velocity[0]), float(js.velocity[1])) \
+        if js is not None and len(js.velocity) >= 2 else nan2
     if fs is not None:
         finger = (fs.position_base.x, fs.position_base.y)
         finger_vel = (fs.velocity.x, fs.velocity.y)

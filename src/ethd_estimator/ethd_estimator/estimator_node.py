@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections import deque
 import math
+from typing import Any
 
 import numpy as np
 from rclpy.node import Node
@@ -30,9 +31,10 @@ from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
-from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.stamps import to_ns
 from ethd_ros.tick_gate import Tick
 from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
+from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 
 METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.METHOD_CIRCLE_FIT}
 D = EstimatorConfig()
@@ -82,18 +84,17 @@ class EstimatorNode(Node):
         self.est = FingerEstimator(_config(p.values))
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
-        self.pub = self.create_publisher(FingerState, 'ethd/finger', stream_qos(self.lockstep))
+        self.pub = WirePublisher(self, FingerState, 'ethd/finger', stream_qos(self.lockstep))
         self.seq = 0
         self.bad_scans = 0
-        self._scans: deque[ProximityScan] = deque(maxlen=50)   # real time: since last tick
+        self._scans: deque[Any] = deque(maxlen=50)   # real time: scans since the last tick
         self._joints: deque[tuple[int, tuple[float, float]]] = deque(maxlen=200)
         if self.lockstep:
             self.ticks = TickInputs(self, p, self._on_tick,
                                     {'scan': (ProximityScan, 'ethd/proximity')}, self._required)
         else:
             self.ticks = TickInputs(self, p, self._on_tick)
-            self.create_subscription(ProximityScan, 'ethd/proximity', self._on_scan,
-                                     stream_qos(False))
+            subscribe(self, ProximityScan, 'ethd/proximity', self._on_scan, stream_qos(False))
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
 
     def _apply(self, values: dict, changed: set[str]) -> None:
@@ -106,7 +107,7 @@ class EstimatorNode(Node):
         return frozenset({'scan'}) if due else frozenset()
 
     # --- inputs -------------------------------------------------------------------------------
-    def _valid_scan(self, msg: ProximityScan) -> bool:
+    def _valid_scan(self, msg: Any) -> bool:
         n = len(msg.counts)
         ok = (n >= 3 and len(msg.angles) == n and all(math.isfinite(a) for a in msg.angles))
         if not ok:
@@ -116,12 +117,12 @@ class EstimatorNode(Node):
                 f'{len(msg.angles)} angles (need >= 3, equal, finite)', throttle_duration_sec=1.0)
         return ok
 
-    def _on_scan(self, msg: ProximityScan) -> None:
+    def _on_scan(self, msg: Any) -> None:
         if self._valid_scan(msg):
             self._scans.append(msg)
 
     # --- ticks --------------------------------------------------------------------------------
-    def _scan(self, msg: ProximityScan, ring: tuple[float, float]) -> Scan:
+    def _scan(self, msg: Any, ring: tuple[float, float]) -> Scan:
         return Scan(np.asarray(msg.counts, dtype=np.uint16), np.asarray(msg.angles), ring,
                     to_ns(msg.header.stamp) * 1e-9)
 
@@ -155,15 +156,13 @@ class EstimatorNode(Node):
         self._publish(tick.stamp, self.est.tick(tick.stamp * 1e-9, scan))
 
     def _publish(self, stamp: int, fe: FingerEstimate) -> None:
-        msg = FingerState(seq=self.seq, valid=bool(fe.valid),
-                          position_ring=point(fe.ring_x, fe.ring_y),
-                          position_base=point(fe.x, fe.y), velocity=vec(fe.vx, fe.vy),
-                          radius=float(fe.radius),
-                          measurement_age=float(fe.age) if fe.valid else math.inf,
-                          method=METHOD_IDS[self.est.config.method],
-                          sensors_used=int(fe.used))
-        msg.header.stamp = from_ns(stamp)
-        msg.header.frame_id = 'base'
+        msg = M.FingerState(header=header(stamp, 'base'), seq=self.seq, valid=bool(fe.valid),
+                            position_ring=point(fe.ring_x, fe.ring_y),
+                            position_base=point(fe.x, fe.y), velocity=vec(fe.vx, fe.vy),
+                            radius=float(fe.radius),
+                            measurement_age=float(fe.age) if fe.valid else math.inf,
+                            method=METHOD_IDS[self.est.config.method],
+                            sensors_used=int(fe.used))
         self.pub.publish(msg)
         self.ticks.sent(stamp, (self.pub, msg))
         self.seq += 1

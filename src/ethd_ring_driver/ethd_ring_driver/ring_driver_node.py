@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 from rclpy.node import Node
 
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_COUNT, SENSOR_RATE
@@ -25,8 +26,8 @@ from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
-from ethd_ros.stamps import from_ns
 from ethd_ros.ticks import timing_params
+from ethd_ros.wire import M, WirePublisher, header
 
 
 def node_params() -> list[Param]:
@@ -59,19 +60,17 @@ class RingDriverNode(Node):
         self.params = p = NodeParams(self, node_params())
         self.lockstep = p['timing'] == 'lockstep'
         sensors = RingSensors(ring_radius=p['ring_radius'], count=p['sensor_count'])
-        self.angles = [float(a) for a in sensors.angles]
-        self.pub = self.create_publisher(ProximityScan, 'ethd/proximity',
-                                         stream_qos(self.lockstep))
+        self.angles = np.asarray(sensors.angles, dtype=float)
+        self.pub = WirePublisher(self, ProximityScan, 'ethd/proximity', stream_qos(self.lockstep))
         self.seq = 0
         self.backend: RingBackend = backend_class(p['backend'])(self, p, self._publish)
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.get_logger().info(f"backend {p['backend']}, timing {p['timing']}")
 
     def _publish(self, stamp_ns: int, counts: Sequence[int]) -> None:
-        msg = ProximityScan(seq=self.seq, counts=[int(c) for c in counts], angles=self.angles,
-                            ring_radius=float(self.params['ring_radius']))
-        msg.header.stamp = from_ns(stamp_ns)
-        msg.header.frame_id = 'ring'
+        msg = M.ProximityScan(header=header(stamp_ns, 'ring'), seq=self.seq,
+                              counts=np.asarray(counts, dtype=np.uint16), angles=self.angles,
+                              ring_radius=float(self.params['ring_radius']))
         self.pub.publish(msg)
         self.seq += 1
 

@@ -11,6 +11,7 @@ stale truth: when the sim stops, the scans stop.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from ethd_ring_driver.backend import Publish
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.stamps import to_ns
+from ethd_ros.wire import subscribe
 
 PARAMS = [
     Param('noise', True, 'sim backend: add the sensor noise model', read_only=True),
@@ -42,8 +44,8 @@ class SimBackend:
         self.rng = np.random.default_rng(params['seed']) if params['noise'] else None
         self._last_stamp = -1
         self._last_slot = -1
-        node.create_subscription(FingerTruth, 'ethd/finger_truth', self._on_truth,
-                                 stream_qos(self.lockstep))
+        subscribe(node, FingerTruth, 'ethd/finger_truth', self._on_truth,
+                  stream_qos(self.lockstep))
 
     def _due(self, stamp: int) -> bool:
         p = self.params
@@ -54,7 +56,7 @@ class SimBackend:
         due, self._last_slot = slot != self._last_slot, slot
         return due
 
-    def _on_truth(self, msg: FingerTruth) -> None:
+    def _on_truth(self, msg: Any) -> None:
         stamp = to_ns(msg.header.stamp)
         if stamp <= self._last_stamp:
             return  # a re-sent step: its scan (if any) went out already

@@ -15,7 +15,7 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 import gc
 import os
 import signal
@@ -96,30 +96,67 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> None
     A configuration error at start-up (bad parameter, unreadable file) is printed as one line
     and exits with code 2; a signal, also during start-up, exits with code 0 and no traceback.
     """
-    node = None
+    run_nodes([factory], args)
+
+
+def _startup_errors() -> tuple[type[BaseException], ...]:
+    """Exceptions that mean a bad configuration (ours, or rclpy's parameter/argument checks)."""
+    from rclpy import exceptions as ex
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+    return (EthdError, ex.ParameterException, ex.InvalidParameterTypeException,
+            ex.InvalidParameterValueException, ex.ParameterUninitializedException,
+            _rclpy.RCLError)
+
+
+def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = None,
+              local_bus: bool = False) -> None:
+    """
+    Build the nodes (in order) and spin them on one executor until SIGINT/SIGTERM.
+
+    Several factories compose nodes in one process, as ROS 2 composition does: each stays its
+    own rclpy node with its name, parameters and topics.
+
+    :param local_bus: messages between the nodes of this process are handed over directly
+        (:func:`ethd_ros.wire.enable_local_bus`).
+    """
+    nodes: list[Node] = []
     code = 0
     sys.unraisablehook = _quiet_teardown_hook(sys.unraisablehook)
     try:
-        rclpy.init(args=args)
-        node = factory()
+        try:
+            rclpy.init(args=args)
+        except RuntimeError as exc:  # rcl's argument parsing: a bad or missing params file
+            raise EthdError(f'bad ROS arguments ({str(exc).splitlines()[0]}): check the '
+                            '--params-file path and its YAML') from None
+        if local_bus:
+            from ethd_ros.wire import enable_local_bus
+            enable_local_bus()
+        for factory in factories:
+            nodes.append(factory())
         executor = make_executor()
-        executor.add_node(node)
-        tune_process(node.get_logger().info)
+        for node in nodes:
+            executor.add_node(node)
+        tune_process(nodes[0].get_logger().info)
         spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _startup_errors() as exc:
+        if isinstance(exc, RuntimeError) and ('Unable to convert call argument' in str(exc)
+                                              or not rclpy.ok()):
+            # A SIGINT that lands while rclpy's C++ layer converts a message surfaces as this
+            # RuntimeError instead of KeyboardInterrupt; it is a stop, not a failure.
+            pass
+        else:
+            print(f'error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}',
+                  file=sys.stderr)
+            code = 2
     except RuntimeError as exc:
-        # A SIGINT that lands while rclpy's C++ layer converts a message surfaces as this
-        # RuntimeError instead of KeyboardInterrupt; it is a stop, not a failure.
         if 'Unable to convert call argument' not in str(exc) and rclpy.ok():
             raise
-    except EthdError as exc:
-        print(f'error: {exc}', file=sys.stderr)
-        code = 2
     finally:
         for sig in (signal.SIGINT, signal.SIGTERM):  # a second Ctrl-C during teardown
             signal.signal(sig, signal.SIG_IGN)
-        if node is not None:
+        for node in reversed(nodes):
             close = getattr(node, 'close', None)
             if close is not None:
                 close()

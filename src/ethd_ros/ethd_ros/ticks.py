@@ -24,13 +24,13 @@ import time
 from typing import Any
 
 from rclpy.node import Node
-from rclpy.publisher import Publisher
 from sensor_msgs.msg import JointState
 
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.stamps import to_ns
 from ethd_ros.tick_gate import Tick, TickGate
+from ethd_ros.wire import WirePublisher, subscribe
 
 TIMINGS = ('realtime', 'lockstep')
 #: The joint-state topic that opens every tick (relative: namespaced with the node).
@@ -68,7 +68,8 @@ class TickInputs:
         :param on_tick: called with each released tick; ``tick.inputs`` holds the messages
             by name, the joint state as :data:`TRIGGER`.
         :param inputs: name -> (message type, relative topic) of the stamped inputs a tick
-            waits for (each message must carry a ``header``).
+            waits for (each message must carry a ``header``). Messages arrive as rosbags
+            objects (:mod:`ethd_ros.wire`).
         :param required: the input names tick ``stamp`` (ns) needs; default: all of ``inputs``.
         """
         self.node = node
@@ -78,19 +79,19 @@ class TickInputs:
         names = frozenset(inputs or {})
         self._required = required or (lambda _stamp: names)
         self._on_tick = on_tick
-        self._sent: tuple[int, tuple[tuple[Publisher, Any], ...]] | None = None
+        self._sent: tuple[int, tuple[tuple[WirePublisher, Any], ...]] | None = None
         qos = stream_qos(self.lockstep)
-        node.create_subscription(JointState, TRIGGER_TOPIC, self._on_trigger, qos)
+        subscribe(node, JointState, TRIGGER_TOPIC, self._on_trigger, qos)
         for name, (msg_type, topic) in (inputs or {}).items():
-            node.create_subscription(msg_type, topic, partial(self._on_input, name), qos)
+            subscribe(node, msg_type, topic, partial(self._on_input, name), qos)
         node.create_timer(0.05, self.release)  # timeouts while no message comes
 
-    def sent(self, stamp: int, *outputs: tuple[Publisher, Any]) -> None:
+    def sent(self, stamp: int, *outputs: tuple[WirePublisher, Any]) -> None:
         """Remember the (publisher, message) pairs of tick ``stamp`` for a lockstep re-send."""
         if self.lockstep:
             self._sent = (stamp, outputs)
 
-    def _on_trigger(self, msg: JointState) -> None:
+    def _on_trigger(self, msg: Any) -> None:
         stamp = to_ns(msg.header.stamp)
         state = self.gate.open(stamp, self._required(stamp), time.monotonic())
         if state == 'duplicate':

@@ -19,7 +19,9 @@ from __future__ import annotations
 import math
 import threading
 import time
+from typing import Any
 
+import numpy as np
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -31,7 +33,8 @@ from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import clock_qos, stream_qos
 from ethd_ros.ready import ReadyWatcher
-from ethd_ros.stamps import from_ns, point, step_stamp, to_ns, vec
+from ethd_ros.stamps import from_ns, step_stamp, to_ns
+from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 from ethd_sim.physics import Physics, SimOutput
 from ethd_sim.scenario import load_scenario
 
@@ -75,12 +78,11 @@ class SimNode(Node):
         self.retries = 0
         self.overruns = 0
         qos = stream_qos(self.lockstep)
-        self.pub_js = self.create_publisher(JointState, 'joint_states', qos)
-        self.pub_truth = self.create_publisher(FingerTruth, 'ethd/finger_truth', qos)
+        self.pub_js = WirePublisher(self, JointState, 'joint_states', qos)
+        self.pub_truth = WirePublisher(self, FingerTruth, 'ethd/finger_truth', qos)
         self.pub_clock = (self.create_publisher(Clock, '/clock', clock_qos())
                           if self.lockstep else None)
-        self.sub_torque = self.create_subscription(JointState, 'ethd/joint_torques',
-                                                   self._on_torque, qos)
+        self.sub_torque = subscribe(self, JointState, 'ethd/joint_torques', self._on_torque, qos)
         self._torque = (0.0, 0.0)
         self._torque_wall = -math.inf
         self._sent_wall = 0.0
@@ -95,8 +97,8 @@ class SimNode(Node):
             f"{self.params['timing']}")
 
     # --- commands -----------------------------------------------------------------------------
-    def _torque_of(self, msg: JointState) -> tuple[float, float] | None:
-        eff = list(msg.effort)
+    def _torque_of(self, msg: Any) -> tuple[float, float] | None:
+        eff = [float(e) for e in msg.effort]
         if len(eff) != 2 or not all(math.isfinite(e) for e in eff):
             self.bad_torques += 1
             self.get_logger().warning(
@@ -105,7 +107,7 @@ class SimNode(Node):
             return None
         return (float(eff[0]), float(eff[1]))
 
-    def _on_torque(self, msg: JointState) -> None:
+    def _on_torque(self, msg: Any) -> None:
         tau = self._torque_of(msg)
         if not self.lockstep:
             self._torque = tau or (0.0, 0.0)
@@ -203,19 +205,16 @@ class SimNode(Node):
     def _publish(self) -> None:
         o = self.out
         ns = step_stamp(self.k, self.dt) if self.lockstep else self.get_clock().now().nanoseconds
-        stamp = from_ns(ns)
         if self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=stamp))
-        js = JointState(name=JOINT_NAMES, position=list(o.q_meas), velocity=list(o.dq_meas),
-                        effort=list(o.effort))
-        js.header.stamp = stamp
-        js.header.frame_id = 'base'
-        truth = FingerTruth(seq=self.k, position=point(*o.finger), velocity=vec(*o.finger_vel),
-                            radius=self.scn.finger.radius, contact_force=vec(*o.contact_force),
-                            position_ring=point(o.finger[0] - o.ring[0], o.finger[1] - o.ring[1]),
-                            ring_position=point(*o.ring), reference=point(*o.reference))
-        truth.header.stamp = stamp
-        truth.header.frame_id = 'base'
+            self.pub_clock.publish(Clock(clock=from_ns(ns)))
+        hdr = header(ns, 'base')
+        js = M.JointState(header=hdr, name=JOINT_NAMES, position=np.array(o.q_meas, float),
+                          velocity=np.array(o.dq_meas, float), effort=np.array(o.effort, float))
+        truth = M.FingerTruth(
+            header=hdr, seq=self.k, position=point(*o.finger), velocity=vec(*o.finger_vel),
+            radius=float(self.scn.finger.radius), contact_force=vec(*o.contact_force),
+            position_ring=point(o.finger[0] - o.ring[0], o.finger[1] - o.ring[1]),
+            ring_position=point(*o.ring), reference=point(*o.reference))
         self.pub_truth.publish(truth)
         self.pub_js.publish(js)
         self._sent_wall = time.monotonic()

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
@@ -27,9 +28,10 @@ from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import marker_qos, stream_qos
 from ethd_ros.ready import ReadyAnnouncer
-from ethd_ros.stamps import from_ns, point, to_ns, vec
+from ethd_ros.stamps import from_ns, to_ns
 from ethd_ros.tick_gate import Tick
 from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
+from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 from ethd_virtual_env.markers import state_markers
 from ethd_virtual_env.scene import Scene, load_scene
 
@@ -70,14 +72,13 @@ class VirtualEnvNode(Node):
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
         qos = stream_qos(self.lockstep)
-        self.pub = self.create_publisher(ContactState, 'ethd/contact', qos)
+        self.pub = WirePublisher(self, ContactState, 'ethd/contact', qos)
         self.ticks = TickInputs(self, p, self._on_tick, {'finger': (FingerState, 'ethd/finger')})
         self.seq = 0
         self._marker_due: tuple[int, tuple[float, float], tuple[float, float]] | None = None
         if p['marker_rate'] > 0:
             self.pub_markers = self.create_publisher(MarkerArray, 'ethd/markers', marker_qos())
-            self.create_subscription(ControllerState, 'ethd/controller_state', self._on_state,
-                                     qos)
+            subscribe(self, ControllerState, 'ethd/controller_state', self._on_state, qos)
         self._next_marker = 0
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.get_logger().info(f'scene: {len(self.scene.objects)} object(s) '
@@ -96,7 +97,7 @@ class VirtualEnvNode(Node):
             self.get_logger().info(f'scene changed: {len(self.scene.objects)} object(s)')
 
     # --- inputs -------------------------------------------------------------------------------
-    def _on_state(self, msg: ControllerState) -> None:
+    def _on_state(self, msg: Any) -> None:
         """Draw the markers of a due step with that step's forces: same data every run."""
         due = self._marker_due
         if due is None or to_ns(msg.header.stamp) < due[0]:
@@ -122,14 +123,14 @@ class VirtualEnvNode(Node):
         p = self.params
         cf = self.scene.contact(finger[0], finger[1], p['finger_radius'])
         cr = self.scene.contact(ring[0], ring[1], p['ring_radius'])
-        msg = ContactState(seq=self.seq, d_finger=cf.d, d_ring=cr.d, d_finger_center=cf.d_center,
-                           d_ring_center=cr.d_center, normal=vec(cf.nx, cf.ny),
-                           normal_ring=vec(cr.nx, cr.ny), closest_point=point(cf.cx, cf.cy),
-                           closest_point_ring=point(cr.cx, cr.cy), object_id=cf.object_id,
-                           object_id_ring=cr.object_id, finger_radius=float(p['finger_radius']),
-                           ring_radius=float(p['ring_radius']))
-        msg.header.stamp = from_ns(stamp)
-        msg.header.frame_id = 'base'
+        msg = M.ContactState(
+            header=header(stamp, 'base'), seq=self.seq, d_finger=float(cf.d),
+            d_ring=float(cr.d), d_finger_center=float(cf.d_center),
+            d_ring_center=float(cr.d_center), normal=vec(cf.nx, cf.ny),
+            normal_ring=vec(cr.nx, cr.ny), closest_point=point(cf.cx, cf.cy),
+            closest_point_ring=point(cr.cx, cr.cy), object_id=cf.object_id,
+            object_id_ring=cr.object_id, finger_radius=float(p['finger_radius']),
+            ring_radius=float(p['ring_radius']))
         self.pub.publish(msg)
         self.ticks.sent(stamp, (self.pub, msg))
         self.seq += 1
