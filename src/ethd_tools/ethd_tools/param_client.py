@@ -80,11 +80,18 @@ def from_value(pv: ParameterValue) -> Any:
 class ParamClient:
     """Calls the parameter services of one remote node."""
 
-    def __init__(self, node: Any, target: str, timeout: float = 5.0) -> None:
-        """:param target: node name, with or without the leading '/'."""
+    def __init__(self, node: Any, target: str, timeout: float = 5.0,
+                 executor: Any = None) -> None:
+        """
+        Talk to ``target``'s parameter services.
+
+        :param target: node name, with or without the leading '/'.
+        :param executor: the executor ``node`` is spun by, if any (else rclpy's global one).
+        """
         self.node = node
         self.target = target if target.startswith('/') else '/' + target
         self.timeout = timeout
+        self.executor = executor
 
     def _call(self, srv_type: type, name: str, request: Any) -> Any:
         import rclpy
@@ -94,7 +101,8 @@ class ParamClient:
                 raise ParamError(f'node {self.target} not found (no {name} service within '
                                  f'{self.timeout:g} s)')
             future = client.call_async(request)
-            rclpy.spin_until_future_complete(self.node, future, timeout_sec=self.timeout)
+            rclpy.spin_until_future_complete(self.node, future, executor=self.executor,
+                                             timeout_sec=self.timeout)
             if not future.done() or future.result() is None:
                 raise ParamError(f'{self.target}/{name}: no answer within {self.timeout:g} s')
             return future.result()

@@ -21,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from ethd_msgs.msg import ContactState, ControllerState, FingerState, FingerTruth, ProximityScan
+from ethd_ros.node_main import make_executor
 from ethd_tools.graph_run import prepare, start, start_graph, stop_all
 from ethd_tools.param_client import ParamClient
 
@@ -41,6 +42,9 @@ class Observer:
 
     def __init__(self, name, topics=tuple(TOPICS)):
         self.node = rclpy.create_node(name)
+        # the nodes' own executor: the default one falls behind a fast lockstep graph
+        self.executor = make_executor()
+        self.executor.add_node(self.node)
         self.got = {t: [] for t in topics}
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         for topic in topics:
@@ -55,7 +59,7 @@ class Observer:
     def spin(self, seconds, until=None):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            rclpy.spin_once(self.node, timeout_sec=0.01)
+            self.executor.spin_once(timeout_sec=0.01)
             if until is not None and until():
                 return True
         return until is None
@@ -67,7 +71,7 @@ class Observer:
 
         def loop():
             while not done.is_set():
-                rclpy.spin_once(self.node, timeout_sec=0.01)
+                self.executor.spin_once(timeout_sec=0.01)
         th = threading.Thread(target=loop)
         th.start()
         try:
@@ -105,7 +109,7 @@ def test_lockstep_graph_rates_mode_flip_and_bad_parameters(lockstep_graph):
         stamps = [_stamp(m) for _, m in obs.got[topic]][-1000:]
         measured = (len(stamps) - 1) / (stamps[-1] - stamps[0])
         assert measured == pytest.approx(rate, rel=0.01), topic
-    pc = ParamClient(obs.node, 'ethd_controller')
+    pc = ParamClient(obs.node, 'ethd_controller', executor=obs.executor)
     for new in ('switch', 'smooth'):
         assert pc.set('control_mode', new) == (True, '')
         answered = _stamp(obs.states()[-1])  # sim time when the service answered
