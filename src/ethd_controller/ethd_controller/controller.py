@@ -1,10 +1,13 @@
 """
-The ETHD controller: one object running either the switch law or the smooth law.
+The ETHD controller: one object running a control law chosen by name (switch, smooth, ...).
 
 ``Controller.step`` takes one tick's inputs (joint states, finger estimate, distances of the
-finger's and ring's centres to the scene, input ages) and returns the saturated joint torques
-and everything the laws computed. The mode can change between two ticks; derivative filters
-are re-seeded on a change so that the change itself adds no spike.
+finger's and ring's centres to the scene, input ages), checks them, computes the Jacobian, asks
+the running law (:mod:`ethd_controller.control_law`; the switch law in ``law_switch.py``, the
+smooth law in ``law_smooth.py``) for its tracking gain, Delta X and F_e, applies the tracking
+PD (eqs 1, 2, 5) and J^T F_e (eq 8), saturates, and returns the joint torques and everything
+the law computed. The mode can change between two ticks; derivative filters are re-seeded on a
+change so that the change itself adds no spike.
 
 Derivatives (the ``s`` terms): the tracking-error rate is eps_X-dot = V_f - J q-dot - dX-dot,
 with V_f the Kalman velocity of the finger, q-dot the joint velocity from the drive, and
@@ -19,17 +22,20 @@ import math
 from typing import NamedTuple
 
 from ethd_controller import laws
+from ethd_controller.control_law import ControlLaw, LawInputs, get_law, law_names
 from ethd_device.device import CONTROL_RATE, RING_RADIUS, DeviceParams
 from ethd_device.errors import ConfigError, KinematicsError
 from ethd_device.five_bar import FiveBarGeometry, fk_jacobian
 
-MODES = ('switch', 'smooth')
+#: the laws registered at import (the built-ins and every ``law_*`` module); ``mode`` is checked
+#: against the live registry, so a law registered later is accepted too
+MODES = law_names()
 STATUS_OK, STATUS_STALE, STATUS_INVALID = 0, 1, 2
 
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Gains and constants of both laws (paper defaults), SI units."""
+    """Gains and constants of the laws (paper defaults), SI units."""
 
     mode: str = 'switch'
     k_t: tuple[float, float] = (20.0, 15.0)     # N.m/rad
@@ -53,8 +59,9 @@ class ControllerParams:
 
         :raises ConfigError: naming the first bad value.
         """
-        if self.mode not in MODES:
-            raise ConfigError(f"control_mode: must be one of {list(MODES)}, got '{self.mode}'")
+        modes = law_names()
+        if self.mode not in modes:
+            raise ConfigError(f"control_mode: must be one of {list(modes)}, got '{self.mode}'")
         for name in ('k_t', 'b_t', 'k_e', 'b_e'):
             v = getattr(self, name)
             if len(v) != 2 or not all(math.isfinite(x) and x >= 0 for x in v):
@@ -71,6 +78,7 @@ class ControllerParams:
             raise ConfigError('finger_radius: must be smaller than ring_radius')
         if self.finger_radius_max > self.ring_radius:
             raise ConfigError('finger_radius_max: must not exceed ring_radius')
+        get_law(self.mode)().check(self)
         return self
 
 
@@ -115,13 +123,14 @@ def _finite(*values: float) -> bool:
 
 
 class Controller:
-    """The switch / smooth controller with torque saturation and input checks."""
+    """The controller: input checks, tracking PD, the running law, torque saturation."""
 
     def __init__(self, params: ControllerParams | None = None,
                  geometry: FiveBarGeometry | None = None) -> None:
         """Create a controller; parameters are validated."""
         self.params = (params or ControllerParams()).validated()
         self.geometry = geometry or DeviceParams().geometry
+        self._law: ControlLaw = get_law(self.params.mode)()
         self._dx_prev: tuple[float, float] | None = None
         self._dx_dot = (0.0, 0.0)
 
@@ -137,9 +146,10 @@ class Controller:
         :raises ConfigError: naming the bad value; the old parameters stay.
         """
         new = replace(self.params, **changes).validated()
+        law = get_law(new.mode)() if new.mode != self.params.mode else self._law
         if new.mode != self.params.mode:
             self._dx_prev = None  # re-seed the dX-dot filter: no spike from the change
-        self.params = new
+        self.params, self._law = new, law
 
     def _zero(self, status: int, reason: str, ring: tuple[float, float],
               finger: tuple[float, float]) -> ControlOutput:
@@ -178,22 +188,10 @@ class Controller:
         d_rc = inp.d_ring_center if math.isfinite(inp.d_ring_center) else math.inf
         ring_vel = (jac[0] * inp.dq[0] + jac[1] * inp.dq[1],
                     jac[2] * inp.dq[0] + jac[3] * inp.dq[1])
-        if p.mode == 'switch':
-            d_f = d_fc - p.finger_radius
-            d_r = d_rc - p.ring_radius
-            dx = laws.delta_x(d_f, p.ring_radius, p.finger_radius, inp.n_finger)
-            d_dot = -(inp.n_finger[0] * inp.finger_vel[0] + inp.n_finger[1] * inp.finger_vel[1])
-            fe = laws.env_force(p.k_e, p.b_e, d_f, d_dot, inp.n_finger)
-            gain = laws.switch_gain(p.alpha, fe)
-            beta, s_gain = math.nan, gain
-        else:
-            d_f = d_fc - p.finger_radius_max
-            d_r = d_rc - p.ring_radius
-            dx = (0.0, 0.0)
-            d_dot = -(inp.n_ring[0] * ring_vel[0] + inp.n_ring[1] * ring_vel[1])
-            fe = laws.env_force(p.k_e, p.b_e, d_r, d_dot, inp.n_ring)
-            gain = laws.beta(d_f, p.ring_radius, p.finger_radius_max, p.beta_floor)
-            beta, s_gain = gain, math.nan
+        # the law-specific part: tracking gain, Delta X, F_e, reported distances and gains
+        dec = self._law.compute(p, LawInputs(ring, ring_vel, inp.finger, inp.finger_vel, d_fc,
+                                             inp.n_finger, d_rc, inp.n_ring))
+        gain, dx, fe = dec.gain, dec.delta_x, dec.env_force
         dx_dot = self._filter_dx(dx)
         e_x = laws.tracking_error(ring, inp.finger, dx)
         e_x_dot = (inp.finger_vel[0] - ring_vel[0] - dx_dot[0],
@@ -207,8 +205,8 @@ class Controller:
         if not _finite(*tau):
             return self._zero(STATUS_INVALID, 'torque computed NaN/inf', ring, inp.finger)
         f_t = laws.transpose_solve(jac, tau_t)
-        return ControlOutput(tau, STATUS_OK, '', p.mode, beta, s_gain, d_f, d_r, dx, f_t, fe,
-                             ring, inp.finger, tau != raw)
+        return ControlOutput(tau, STATUS_OK, '', p.mode, dec.beta, dec.switch_gain,
+                             dec.d_finger, dec.d_ring, dx, f_t, fe, ring, inp.finger, tau != raw)
 
     def _filter_dx(self, dx: tuple[float, float]) -> tuple[float, float]:
         p = self.params
