@@ -1,23 +1,32 @@
 """
 A 2-D scene of virtual objects and the distances of circular avatars to it.
 
-Conventions (DESIGN.md section 3): for an avatar of radius R centred at p, ``d`` is the signed
-distance from its periphery to the nearest object (> 0 in free space, < 0 penetrating), ``n``
-is the unit vector from the avatar's centre towards the object's closest point (into the
-object), and ``closest`` is that point. Each object has a signed distance function s(p) and
-outward gradient g(p); then d = s(p) - R, n = -g, closest = p - s(p) g. The nearest object wins.
+Conventions: for an avatar of radius R centred at p, ``d`` is the signed distance from its
+periphery to the nearest object (> 0 in free space, < 0 penetrating), ``n`` is the unit vector
+from the avatar's centre towards the object's closest point (into the object), and ``closest``
+is that point. Each object has a signed distance function s(p) and outward gradient g(p); then
+d = s(p) - R, n = -g, closest = p - s(p) g. The nearest object wins.
+
+Shapes by name: every shape is one class registered with ``@register_shape('<type>')``; it
+parses its own scene-file entry (:meth:`Shape.from_dict`), writes it back
+(:meth:`Shape.to_dict`), answers :meth:`Shape.sdf`, and says how it is drawn
+(:meth:`Shape.marker`, plain data that ``markers.py`` turns into an RViz marker; no ROS import
+here). Adding a shape is one such class (here or in any imported module) plus its test.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, fields
 import math
 from pathlib import Path
-from typing import Any, NamedTuple, Protocol
+from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import yaml
 
 from ethd_device.errors import ConfigError
+
+Vec = tuple[float, float]
 
 
 class Contact(NamedTuple):
@@ -34,45 +43,245 @@ class Contact(NamedTuple):
 
 NO_CONTACT = Contact(math.nan, math.nan, 0.0, 0.0, math.nan, math.nan, '')
 
+#: kinds of :class:`MarkerGeometry`
+MARKER_KINDS = ('cube', 'cylinder', 'polygon')
 
-class SceneObject(Protocol):
-    """A virtual object: an id and a signed distance function with its outward gradient."""
 
+class MarkerGeometry(NamedTuple):
+    """
+    How a shape is drawn, as plain data, in the base frame (the z extent is the drawer's).
+
+    ``cube``: a rectangle of ``size`` centred at ``center``, turned by ``yaw`` about z;
+    ``cylinder``: an ellipse (a disc when the sizes are equal) of diameters ``size``;
+    ``polygon``: the filled polygon ``points`` (star-shaped around their mean, e.g. convex).
+    """
+
+    kind: str                       # one of MARKER_KINDS
+    center: Vec = (0.0, 0.0)        # m
+    size: Vec = (0.0, 0.0)          # m, full extents along the shape's own x and y
+    yaw: float = 0.0                # rad, about z
+    points: tuple[Vec, ...] = ()    # m, polygon vertices
+
+
+class Shape:
+    """
+    Base class of a scene object: an id, a signed distance function, parsing and drawing.
+
+    Subclasses are frozen dataclasses whose first field is ``id``, registered with
+    :func:`register_shape`; the default :meth:`to_dict` writes every dataclass field (tuples as
+    lists) after ``id`` and ``type``.
+    """
+
+    #: the ``type`` of the scene-file entry (set by :func:`register_shape`)
+    type_name: ClassVar[str] = ''
     id: str
 
+    @classmethod
+    def from_dict(cls, oid: str, data: dict[str, Any], where: str) -> Shape:
+        """
+        Parse and check one scene-file entry.
+
+        :param oid: the object's id.
+        :param data: the entry (``type``, ``id`` and the shape's own keys).
+        :param where: the entry's place, for messages (``scene.objects[2]``).
+        :return: the shape.
+        :raises ConfigError: naming the bad key.
+        """
+        raise NotImplementedError
+
+    def to_dict(self) -> dict[str, Any]:
+        """
+        The scene-file entry of this shape.
+
+        :return: ``{'id': ..., 'type': ..., <fields>}``, plain data (lists, floats).
+        """
+        out: dict[str, Any] = {'id': self.id, 'type': self.type_name}
+        for f in fields(self):  # type: ignore[arg-type]
+            if f.name != 'id':
+                v = getattr(self, f.name)
+                out[f.name] = list(v) if isinstance(v, tuple) else v
+        return out
+
     def sdf(self, x: float, y: float) -> tuple[float, float, float]:
-        """(signed distance, gx, gy) of point (x, y); g is the outward unit gradient."""
-        ...
+        """
+        Signed distance of (x, y) and the outward unit gradient there.
+
+        :return: (s, gx, gy): s > 0 outside, g points away from the object.
+        """
+        raise NotImplementedError
+
+    def marker(self, near: Vec) -> MarkerGeometry:
+        """
+        How to draw the shape; an unbounded shape is drawn as a finite piece near ``near``.
+
+        :param near: m, the point the drawing should be around (the ring, or the workspace).
+        :return: plain marker geometry.
+        """
+        raise NotImplementedError
 
 
-def _unit(x: float, y: float, name: str) -> tuple[float, float]:
+#: kept for code that types objects by the old name
+SceneObject = Shape
+
+S = TypeVar('S', bound=type[Shape])
+_SHAPES: dict[str, type[Shape]] = {}
+
+
+def register_shape(type_name: str) -> Callable[[S], S]:
+    """
+    Class decorator: register a shape under the scene-file ``type`` ``type_name``.
+
+    :param type_name: e.g. ``'half_plane'``.
+    :return: the decorator (it sets ``cls.type_name`` and returns the class).
+    :raises ValueError: the name is empty or taken by another class, or not a Shape.
+    """
+    if not type_name or not isinstance(type_name, str):
+        raise ValueError('register_shape: a non-empty type name is needed')
+
+    def deco(cls: S) -> S:
+        if not (isinstance(cls, type) and issubclass(cls, Shape)):
+            raise ValueError(f'register_shape: {cls!r} is not a Shape subclass')
+        old = _SHAPES.get(type_name)
+        if old is not None and old is not cls:
+            raise ValueError(f"register_shape: '{type_name}' is already "
+                             f'{old.__module__}.{old.__name__}')
+        cls.type_name = type_name
+        _SHAPES[type_name] = cls
+        return cls
+    return deco
+
+
+def unregister_shape(type_name: str) -> None:
+    """
+    Remove a registered shape (for tests and plug-ins); unknown names are ignored.
+
+    :param type_name: the shape's scene-file type.
+    """
+    _SHAPES.pop(type_name, None)
+
+
+def shape_types() -> tuple[str, ...]:
+    """
+    The registered scene-file types, in registration order.
+
+    :return: e.g. ``('half_plane', 'disc', 'box')``.
+    """
+    return tuple(_SHAPES)
+
+
+def get_shape(type_name: str) -> type[Shape]:
+    """
+    The shape class of a scene-file type.
+
+    :param type_name: e.g. ``'disc'``.
+    :return: its class.
+    :raises KeyError: no such type.
+    """
+    return _SHAPES[type_name]
+
+
+# --- helpers for from_dict -----------------------------------------------------------------
+def read_vec(obj: dict[str, Any], key: str, where: str) -> Vec:
+    """
+    A finite 2-vector entry.
+
+    :param obj: the scene-file entry.
+    :param key: the key to read.
+    :param where: the entry's place, for messages.
+    :return: (x, y).
+    :raises ConfigError: missing, not two numbers, or not finite.
+    """
+    try:
+        v = obj[key]
+        x, y = float(v[0]), float(v[1])
+    except (KeyError, TypeError, ValueError, IndexError):
+        raise ConfigError(f'{where}.{key}: expected a list of two numbers') from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ConfigError(f'{where}.{key}: must be finite')
+    return x, y
+
+
+def read_unit(obj: dict[str, Any], key: str, where: str) -> Vec:
+    """
+    A direction entry, normalised.
+
+    :param obj: the scene-file entry.
+    :param key: the key to read.
+    :param where: the entry's place, for messages.
+    :return: the unit vector.
+    :raises ConfigError: as :func:`read_vec`, or zero.
+    """
+    x, y = read_vec(obj, key, where)
     n = math.hypot(x, y)
     if not (n > 0 and math.isfinite(n)):
-        raise ConfigError(f'{name}: vector must be finite and non-zero')
+        raise ConfigError(f'{where}.{key}: vector must be finite and non-zero')
     return x / n, y / n
 
 
+def read_positive(obj: dict[str, Any], key: str, where: str) -> float:
+    """
+    A finite number > 0.
+
+    :param obj: the scene-file entry.
+    :param key: the key to read.
+    :param where: the entry's place, for messages.
+    :return: the number, as float.
+    :raises ConfigError: missing, not a number, not finite or not > 0.
+    """
+    r = obj.get(key)
+    if isinstance(r, bool) or not isinstance(r, (int, float)) or not r > 0 or \
+            not math.isfinite(r):
+        raise ConfigError(f'{where}.{key}: expected a number > 0')
+    return float(r)
+
+
+# --- the built-in shapes -------------------------------------------------------------------
+@register_shape('half_plane')
 @dataclass(frozen=True)
-class HalfPlane:
+class HalfPlane(Shape):
     """Everything behind a line: the object is {p : (p - point) . normal <= 0}."""
 
     id: str
-    point: tuple[float, float]
-    normal: tuple[float, float]  # outward (towards free space), unit
+    point: Vec
+    normal: Vec  # outward (towards free space), unit
+
+    #: m, extent drawn along the boundary and behind it (around the point nearest ``near``)
+    DRAW_WIDTH: ClassVar[float] = 0.12
+    DRAW_DEPTH: ClassVar[float] = 0.03
+
+    @classmethod
+    def from_dict(cls, oid: str, data: dict[str, Any], where: str) -> HalfPlane:
+        """``point``, ``normal`` (outward, towards free space; normalised)."""
+        return cls(oid, read_vec(data, 'point', where), read_unit(data, 'normal', where))
 
     def sdf(self, x: float, y: float) -> tuple[float, float, float]:
         """Signed distance and outward normal."""
         nx, ny = self.normal
         return (x - self.point[0]) * nx + (y - self.point[1]) * ny, nx, ny
 
+    def marker(self, near: Vec) -> MarkerGeometry:
+        """A slab behind the boundary, centred on the boundary's point closest to ``near``."""
+        s, nx, ny = self.sdf(*near)
+        bx, by = near[0] - s * nx, near[1] - s * ny  # closest boundary point
+        h = 0.5 * self.DRAW_DEPTH
+        return MarkerGeometry('cube', (bx - h * nx, by - h * ny),
+                              (self.DRAW_DEPTH, self.DRAW_WIDTH), math.atan2(ny, nx))
 
+
+@register_shape('disc')
 @dataclass(frozen=True)
-class Disc:
+class Disc(Shape):
     """A solid disc."""
 
     id: str
-    center: tuple[float, float]
+    center: Vec
     radius: float
+
+    @classmethod
+    def from_dict(cls, oid: str, data: dict[str, Any], where: str) -> Disc:
+        """``center``, ``radius`` (> 0)."""
+        r = read_positive(data, 'radius', where)
+        return cls(oid, read_vec(data, 'center', where), r)
 
     def sdf(self, x: float, y: float) -> tuple[float, float, float]:
         """Signed distance and outward normal."""
@@ -82,14 +291,27 @@ class Disc:
             return -self.radius, 1.0, 0.0
         return r - self.radius, dx / r, dy / r
 
+    def marker(self, near: Vec) -> MarkerGeometry:
+        """A cylinder of the disc's diameter."""
+        return MarkerGeometry('cylinder', self.center, (2 * self.radius, 2 * self.radius))
 
+
+@register_shape('box')
 @dataclass(frozen=True)
-class Box:
+class Box(Shape):
     """A solid axis-aligned box."""
 
     id: str
-    min: tuple[float, float]
-    max: tuple[float, float]
+    min: Vec
+    max: Vec
+
+    @classmethod
+    def from_dict(cls, oid: str, data: dict[str, Any], where: str) -> Box:
+        """``min``, ``max`` corners (max > min on both axes)."""
+        lo, hi = read_vec(data, 'min', where), read_vec(data, 'max', where)
+        if not (hi[0] > lo[0] and hi[1] > lo[1]):
+            raise ConfigError(f'{where}: max must exceed min on both axes')
+        return cls(oid, lo, hi)
 
     def sdf(self, x: float, y: float) -> tuple[float, float, float]:
         """Signed distance and outward normal (exact, also inside)."""
@@ -105,11 +327,17 @@ class Box:
             return qx, sx, 0.0
         return qy, 0.0, sy
 
+    def marker(self, near: Vec) -> MarkerGeometry:
+        """A cube of the box's extents."""
+        return MarkerGeometry('cube', (0.5 * (self.min[0] + self.max[0]),
+                                       0.5 * (self.min[1] + self.max[1])),
+                              (self.max[0] - self.min[0], self.max[1] - self.min[1]))
+
 
 class Scene:
     """A set of objects; queries return the nearest one."""
 
-    def __init__(self, objects: list[SceneObject]) -> None:
+    def __init__(self, objects: list[Shape]) -> None:
         """Create a scene; object ids must be unique."""
         ids = [o.id for o in objects]
         if len(set(ids)) != len(ids):
@@ -132,64 +360,34 @@ class Scene:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (as in scene files)."""
-        out = []
-        for o in self.objects:
-            if isinstance(o, HalfPlane):
-                out.append({'id': o.id, 'type': 'half_plane', 'point': list(o.point),
-                            'normal': list(o.normal)})
-            elif isinstance(o, Disc):
-                out.append({'id': o.id, 'type': 'disc', 'center': list(o.center),
-                            'radius': o.radius})
-            elif isinstance(o, Box):
-                out.append({'id': o.id, 'type': 'box', 'min': list(o.min), 'max': list(o.max)})
-        return {'objects': out}
-
-
-def _vec(obj: dict, key: str, where: str) -> tuple[float, float]:
-    try:
-        v = obj[key]
-        x, y = float(v[0]), float(v[1])
-    except (KeyError, TypeError, ValueError, IndexError):
-        raise ConfigError(f'{where}.{key}: expected a list of two numbers') from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise ConfigError(f'{where}.{key}: must be finite')
-    return x, y
+        return {'objects': [o.to_dict() for o in self.objects]}
 
 
 def scene_from_dict(data: Any) -> Scene:
     """
     Build a scene from plain data: ``{objects: [{id, type, ...}, ...]}``.
 
-    Types: ``half_plane`` (point, normal: outward, towards free space), ``disc`` (center,
-    radius), ``box`` (min, max). Units: m.
+    Types: every registered shape (:func:`shape_types`); built in: ``half_plane`` (point,
+    normal: outward, towards free space), ``disc`` (center, radius), ``box`` (min, max).
+    Units: m.
 
     :raises ConfigError: naming the offending entry.
     """
     if not isinstance(data, dict) or not isinstance(data.get('objects'), list):
         raise ConfigError('scene: expected a mapping with a list "objects"')
-    objs: list[SceneObject] = []
+    objs: list[Shape] = []
     for i, o in enumerate(data['objects']):
         where = f'scene.objects[{i}]'
         if not isinstance(o, dict):
             raise ConfigError(f'{where}: expected a mapping')
         oid = str(o.get('id', f'object{i}'))
         kind = o.get('type')
-        if kind == 'half_plane':
-            objs.append(HalfPlane(oid, _vec(o, 'point', where),
-                                  _unit(*_vec(o, 'normal', where), f'{where}.normal')))
-        elif kind == 'disc':
-            r = o.get('radius')
-            if not isinstance(r, (int, float)) or not r > 0 or not math.isfinite(r):
-                raise ConfigError(f'{where}.radius: expected a number > 0')
-            objs.append(Disc(oid, _vec(o, 'center', where), float(r)))
-        elif kind == 'box':
-            lo, hi = _vec(o, 'min', where), _vec(o, 'max', where)
-            if not (hi[0] > lo[0] and hi[1] > lo[1]):
-                raise ConfigError(f'{where}: max must exceed min on both axes')
-            objs.append(Box(oid, lo, hi))
-        else:
-            raise ConfigError(f"{where}.type: unknown type '{kind}' "
-                              '(half_plane, disc or box)')
+        cls = _SHAPES.get(kind) if isinstance(kind, str) else None
+        if cls is None:
+            names = shape_types()
+            known = ' or '.join([', '.join(names[:-1]), names[-1]] if len(names) > 1 else names)
+            raise ConfigError(f"{where}.type: unknown type '{kind}' ({known})")
+        objs.append(cls.from_dict(oid, o, where))
     return Scene(objs)
 
 
