@@ -1,6 +1,8 @@
 """Control laws by name: the built-ins are registered, and a third law plugs in from here."""
 
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -143,3 +145,12 @@ def test_builtin_laws_use_the_equations():
     assert sm.gain == sm.beta == laws.beta(0.006 - p.finger_radius_max, p.ring_radius,
                                            p.finger_radius_max, p.beta_floor)
     assert sm.delta_x == (0.0, 0.0) and sm.env_force == (0.0, 0.0)  # ring 3 mm clear
+
+
+def test_law_modules_are_discovered_without_being_imported():
+    # controller.py imports no law module: the built-ins come from the package's law_*.py files
+    code = ('import sys; from ethd_controller.controller import MODES; print(MODES, '
+            "'ethd_controller.law_smooth' in sys.modules)")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "('switch', 'smooth') True"
