@@ -49,9 +49,8 @@ def read_timing(bag: str | Path, namespace: str = '') -> dict[str, dict[str, np.
     Per topic (relative name): ``rx`` (bag time, ns), ``stamp`` (header, ns), and ``seq``,
     ``status``, ``age`` (s) where the type has them.
     """
-    from rosbags.highlevel import AnyReader
-
     from ethd_bag.typestore import typestore
+    from rosbags.highlevel import AnyReader
     prefix = namespace.rstrip('/') + '/'
     out: dict[str, dict[str, list]] = {}
     with AnyReader([Path(bag)], default_typestore=typestore()) as reader:

@@ -19,7 +19,7 @@ state; in real time the input ages are taken at the wall-clock time of the tick.
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import fields, replace
 import math
 from typing import Any
 
@@ -27,6 +27,7 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from ethd_controller.control_law import law_names
 from ethd_controller.controller import (
     MODES,
     STATUS_OK,
@@ -98,7 +99,10 @@ class ControllerNode(Node):
     def __init__(self) -> None:
         """Declare parameters, subscribe, start the tick source."""
         super().__init__('ethd_controller')
-        self.params = p = NodeParams(self, PARAMS, validate=controller_params,
+        # the laws registered by now (a plug-in may have added one since import)
+        specs = [replace(s, choices=law_names()) if s.name == 'control_mode' else s
+                 for s in PARAMS]
+        self.params = p = NodeParams(self, specs, validate=controller_params,
                                      apply=self._apply)
         self.ctl = Controller(controller_params(p.values))
         self.lockstep = p['timing'] == 'lockstep'
