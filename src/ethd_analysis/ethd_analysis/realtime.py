@@ -46,8 +46,10 @@ def _ns(stamp: Any) -> int:
 
 def read_timing(bag: str | Path, namespace: str = '') -> dict[str, dict[str, np.ndarray]]:
     """
-    Per topic (relative name): ``rx`` (bag time, ns), ``stamp`` (header, ns), and ``seq``,
-    ``status``, ``age`` (s) where the type has them.
+    The timing columns of a real-time bag.
+
+    :return: per topic (relative name): ``rx`` (bag time, ns), ``stamp`` (header, ns), and
+        ``seq``, ``status``, ``age`` (s) where the type has them.
     """
     from ethd_bag.typestore import typestore
     from rosbags.highlevel import AnyReader
