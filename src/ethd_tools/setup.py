@@ -13,14 +13,13 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/launch', glob('launch/*.py')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='ETHD maintainers',
     maintainer_email='ethd-maintainers@example.org',
-    description='ETHD tools: the ethd CLI, bags, offline analysis, plots, experiment runner.',
+    description='ETHD tools: the ethd CLI, recorder, player, parameter client, smoke, benchmarks.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={
@@ -28,7 +27,7 @@ setup(
             'ethd = ethd_tools.cli:main',
             'record = ethd_tools.recorder:entry',
             'play = ethd_tools.player:entry',
-            'composed = ethd_tools.composed:main',
+            'composed = ethd_bringup.composed:main',  # the old name of ethd_bringup composed
         ],
     },
 )

@@ -1,1 +1,1 @@
-"""ETHD tools: the ethd CLI, bags, offline analysis, plots, experiment runner."""
+"""ETHD tools: the ethd CLI; recorder, player, parameter client, smoke test, benchmarks."""

@@ -7,13 +7,13 @@ import tempfile
 import time
 from typing import Any
 
+from ethd_analysis.metrics import compute_metrics
+from ethd_bag.bag_read import load_messages, read_recording
+from ethd_bag.bag_split import SplitBagWriter
+from ethd_bag.bag_write import TOPICS, write_bag
+from ethd_bag.typestore import typestore
 from ethd_sim.headless import run
 from ethd_sim.scenario import PAPER_SCENARIOS, load_scenario
-from ethd_tools.bag_read import load_messages, read_recording
-from ethd_tools.bag_split import SplitBagWriter
-from ethd_tools.bag_write import TOPICS, write_bag
-from ethd_tools.metrics import compute_metrics
-from ethd_tools.typestore import typestore
 
 
 def bench(repeats: int = 3) -> dict[str, Any]:

@@ -36,7 +36,7 @@ def analyse(bag: Path) -> dict[str, Any]:
     """Rates, jitter, latency and losses from a real-time bag."""
     from rosbags.highlevel import AnyReader
 
-    from ethd_tools.typestore import typestore
+    from ethd_bag.typestore import typestore
     rx: dict[str, list[int]] = {}
     stamps: dict[str, list[int]] = {}
     seqs: dict[str, list[int]] = {}
@@ -120,14 +120,8 @@ def bench_realtime(scenario: str = 'fig12_smooth', composed: bool = False) -> di
 
     :param composed: the five nodes in one process (``ethd_tools composed``) instead of five.
     """
-    from ethd_tools.graph_run import (
-        GraphError,
-        prepare,
-        recorder_args,
-        start,
-        start_graph,
-        stop_all,
-    )
+    from ethd_bringup.graph_run import GraphError, prepare, recorder_args, start_graph
+    from ethd_bringup.process import start, stop_all
     out = Path(tempfile.mkdtemp(prefix='ethd_rt_'))
     scn, d = prepare(scenario, out, 'realtime')
     if composed:

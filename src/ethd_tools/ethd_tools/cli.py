@@ -23,14 +23,9 @@ from ethd_device.errors import EthdError
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
+    from ethd_analysis.report import comparison, graph_vs_headless, metrics_table
+    from ethd_bringup.experiment import run_graph, run_headless
     from ethd_sim.scenario import PAPER_SCENARIOS
-    from ethd_tools.experiment import (
-        comparison,
-        graph_vs_headless,
-        metrics_table,
-        run_graph,
-        run_headless,
-    )
     names = list(PAPER_SCENARIOS) if args.all else args.scenario
     if not names:
         print('ethd experiment: give --all or at least one SCENARIO', file=sys.stderr)
@@ -65,7 +60,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _cmd_up(args: argparse.Namespace) -> int:
-    from ethd_tools.experiment import run_graph
+    from ethd_bringup.experiment import run_graph
     timing = 'realtime' if args.realtime else 'lockstep'
     metrics, _rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
                                     timing)
@@ -80,8 +75,8 @@ def _cmd_param(args: argparse.Namespace) -> int:
 
 
 def _rerun(rec: object, name: str, sub: Path, overrides: list[str]) -> None:
-    from ethd_tools.figures import rerun_figure
-    from ethd_tools.rerun import compare, rerun
+    from ethd_analysis.figures import rerun_figure
+    from ethd_analysis.rerun import compare, rerun
     again = rerun(rec, overrides)
     c = compare(rec, again)
     (sub / 'rerun.json').write_text(json.dumps({'overrides': overrides, **c}, indent=2) + '\n')
@@ -94,8 +89,8 @@ def _rerun(rec: object, name: str, sub: Path, overrides: list[str]) -> None:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from ethd_tools.bag_read import read_recording
-    from ethd_tools.experiment import analyse_recording, comparison, metrics_table
+    from ethd_analysis.report import analyse_recording, comparison, metrics_table
+    from ethd_bag.bag_read import read_recording
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results, recs = [], []
@@ -122,7 +117,7 @@ def _cmd_bag(args: argparse.Namespace) -> int:
     if args.bag_cmd == 'play':
         from ethd_tools.player import main as play
         return play(args.rest)
-    from ethd_tools.bag_read import bag_info
+    from ethd_bag.bag_read import bag_info
     if len(args.rest) != 1:
         print('ethd bag info BAG', file=sys.stderr)
         return 2
@@ -136,19 +131,8 @@ def _cmd_bag(args: argparse.Namespace) -> int:
     return 0
 
 
-def find_executable(pkg: str, exe: str) -> Path:
-    """Find ``<prefix>/lib/<pkg>/<exe>`` on AMENT_PREFIX_PATH, the way ``ros2 run`` does."""
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        if not prefix:
-            continue
-        path = Path(prefix) / 'lib' / pkg / exe
-        if path.is_file() and os.access(path, os.X_OK):
-            return path
-    raise EthdError(f"no executable '{exe}' in package '{pkg}' on AMENT_PREFIX_PATH "
-                    '(did you source scripts/env.sh or install/setup.bash?)')
-
-
 def _cmd_run(args: argparse.Namespace) -> int:
+    from ethd_bringup.process import find_executable
     path = find_executable(args.pkg, args.exe)
     os.execv(str(path), [str(path), *args.args])
     return 0  # not reached

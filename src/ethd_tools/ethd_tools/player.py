@@ -17,7 +17,8 @@ import sys
 import time
 from typing import Any
 
-from ethd_tools.bag_read import BagError, load_messages
+from ethd_bag.bag_read import load_messages
+from ethd_bag.errors import BagError
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:

@@ -19,7 +19,7 @@ import sys
 import time
 from typing import Any
 
-from ethd_tools.bag_split import SplitBagWriter
+from ethd_bag.bag_split import SplitBagWriter
 
 DEFAULT_TOPICS = ('/joint_states', '/clock')
 DEFAULT_PREFIX = '/ethd/'
@@ -88,7 +88,7 @@ class Recorder:
         """Open the bag and subscribe to the topics known so far."""
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-        from ethd_tools.typestore import typestore
+        from ethd_bag.typestore import typestore
         custom = {}
         if args.scenario:
             with open(args.scenario) as f:
@@ -105,7 +105,7 @@ class Recorder:
         self._ready_pub = None
         self.last_header_ns = 0
         # the project's own topics can be subscribed before anyone publishes them
-        from ethd_tools.bag_write import TOPICS
+        from ethd_bag.bag_write import TOPICS
         known = dict(TOPICS)
         known['/clock'] = 'rosgraph_msgs/msg/Clock'
         for topic, msgtype in known.items():

@@ -6,10 +6,9 @@ from pathlib import Path
 import tempfile
 import time
 
-NODES = [
-    ('ethd_sim', 'sim'), ('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
-    ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'),
-]
+from ethd_bringup.nodes import GRAPH, SIM
+
+NODES = [SIM, *GRAPH]
 
 
 def smoke(timeout: float = 20.0) -> int:
@@ -18,7 +17,7 @@ def smoke(timeout: float = 20.0) -> int:
 
     :return: 0 when every node came up and exited with code 0.
     """
-    from ethd_tools.graph_run import start, stop_all, wait_for_nodes
+    from ethd_bringup.process import start, stop_all, wait_for_nodes
     logs = Path(tempfile.mkdtemp(prefix='ethd_smoke_'))
     procs = [start(pkg, exe, [], logs) for pkg, exe in NODES]
     wanted = {pkg for pkg, _ in NODES}

@@ -1,54 +1,19 @@
 """
 ``ros2 launch ethd_tools ethd_up.launch.py scenario:=fig12_smooth timing:=lockstep out:=runs``.
 
-The ROS-install twin of ``ethd up``: writes ``<out>/<scenario>/{scenario.yaml, params.yaml}``
-with the same code, starts the recorder and the five nodes with that params file, and shuts
-everything down (SIGINT) when the sim has played the scenario. Analyse the bag afterwards with
-``ethd analyze <out>/<scenario>/bag``.
+The launch file's old name: it includes ``ethd_bringup``'s ``ethd_up.launch.py`` (same
+arguments: scenario, timing, out, record, namespace).
 """
 
-from pathlib import Path
+import os
 
+from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
-from launch.event_handlers import OnProcessExit
-from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
-
-NODES = (('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
-         ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'))
-
-
-def _graph(context):
-    from ethd_tools.graph_run import prepare, recorder_args
-    scenario = LaunchConfiguration('scenario').perform(context)
-    timing = LaunchConfiguration('timing').perform(context)
-    out = Path(LaunchConfiguration('out').perform(context))
-    record = LaunchConfiguration('record').perform(context).lower() == 'true'
-    _, d = prepare(scenario, out, timing, record=record)
-    params = str(d / 'params.yaml')
-    actions = []
-    if record:
-        actions.append(Node(package='ethd_tools', executable='record', output='screen',
-                            arguments=recorder_args(d, timing)))
-    actions += [Node(package=pkg, executable=exe, parameters=[params], output='screen')
-                for pkg, exe in NODES]
-    sim = Node(package='ethd_sim', executable='sim', parameters=[params], output='screen')
-    actions.append(sim)
-    actions.append(RegisterEventHandler(OnProcessExit(
-        target_action=sim, on_exit=[EmitEvent(event=Shutdown(reason='scenario played'))])))
-    return actions
+from launch.actions import IncludeLaunchDescription
+from launch.launch_description_sources import PythonLaunchDescriptionSource
 
 
 def generate_launch_description():
-    """The launch description."""
-    return LaunchDescription([
-        DeclareLaunchArgument('scenario', default_value='fig12_smooth',
-                              description='bundled scenario name or YAML path'),
-        DeclareLaunchArgument('timing', default_value='lockstep',
-                              description='lockstep (sim time) or realtime'),
-        DeclareLaunchArgument('out', default_value='ethd_runs', description='output directory'),
-        DeclareLaunchArgument('record', default_value='true', description='record a bag'),
-        OpaqueFunction(function=_graph),
-    ])
+    """The bring-up launch description, included."""
+    up = os.path.join(get_package_share_directory('ethd_bringup'), 'launch', 'ethd_up.launch.py')
+    return LaunchDescription([IncludeLaunchDescription(PythonLaunchDescriptionSource(up))])

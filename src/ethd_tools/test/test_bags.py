@@ -4,8 +4,8 @@ import shutil
 
 import pytest
 
-from ethd_tools.bag_read import BagError, bag_topics, read_recording
-from ethd_tools.bag_write import TOPICS
+from ethd_bag.bag_read import BagError, bag_topics, read_recording
+from ethd_bag.bag_write import TOPICS
 from ethd_tools.cli import main
 
 
@@ -40,7 +40,7 @@ def test_corrupted_bag_is_one_line_error(paper_runs, tmp_path, capsys):
 def test_bag_without_needed_topics(tmp_path):
     from rosbags.rosbag2 import Writer
 
-    from ethd_tools.typestore import typestore
+    from ethd_bag.typestore import typestore
     path = tmp_path / 'empty'
     with Writer(path, version=9) as w:
         w.add_connection('/other', 'std_msgs/msg/String', typestore=typestore())

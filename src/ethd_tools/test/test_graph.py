@@ -15,14 +15,15 @@ import time
 import pytest
 import rclpy
 
-from ethd_tools.cli import find_executable
+from ethd_bringup.process import find_executable
 
 EXECUTABLES = [
     ('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
     ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'), ('ethd_sim', 'sim'),
 ]
 PACKAGES = ['ethd_msgs', 'ethd_ros', 'ethd_device', 'ethd_ring_driver', 'ethd_estimator',
-            'ethd_virtual_env', 'ethd_controller', 'ethd_sim', 'ethd_tools']
+            'ethd_virtual_env', 'ethd_controller', 'ethd_sim', 'ethd_bag', 'ethd_analysis',
+            'ethd_bringup', 'ethd_tools']
 
 
 @pytest.fixture(scope='module')

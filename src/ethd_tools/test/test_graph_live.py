@@ -20,8 +20,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
+from ethd_bringup.graph_run import prepare, start_graph
+from ethd_bringup.process import start, stop_all
 from ethd_msgs.msg import ContactState, ControllerState, FingerState, FingerTruth, ProximityScan
-from ethd_tools.graph_run import prepare, start, start_graph, stop_all
 from ethd_tools.param_client import ParamClient
 
 TOPICS = {'/ethd/proximity': (ProximityScan, 300.0), '/ethd/finger': (FingerState, 1000.0),

@@ -4,8 +4,9 @@ import math
 
 import pytest
 
+from ethd_analysis.report import MATCH_TOLERANCE, compare_runs
+from ethd_bringup.experiment import run_graph
 from ethd_sim.scenario import PAPER_SCENARIOS
-from ethd_tools.experiment import MATCH_TOLERANCE, compare_runs, run_graph
 
 
 @pytest.fixture(scope='module')

@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from ethd_tools.experiment import run_headless
-from ethd_tools.graph_run import start
+from ethd_bringup.experiment import run_headless
+from ethd_bringup.process import start
 
 PUBLISHER = textwrap.dedent("""
     import sys, time

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from ethd_analysis.rerun import compare, rerun
 from ethd_device.errors import ConfigError
 from ethd_tools.cli import main
-from ethd_tools.rerun import compare, rerun
 
 
 def test_rerun_with_the_recorded_settings_reproduces_the_torques(paper_runs):

@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
+from ethd_bag.bag_read import bag_info
 from ethd_sim.scenario import PAPER_SCENARIOS
-from ethd_tools.bag_read import bag_info
 from ethd_tools.cli import main
 
 BAGS = Path(__file__).resolve().parents[3] / 'bags'

@@ -1,22 +1,17 @@
-"""Run scenarios headless and leave DIR/<scenario>/{bag/, metrics.json, figure.png}."""
+"""The paper-comparison report: metrics and figure of a run, runs compared, the metrics table."""
 
 from __future__ import annotations
 
 import json
 import math
 from pathlib import Path
-import shutil
-import time
 from typing import Any
 
 import numpy as np
 
-from ethd_sim.headless import run
-from ethd_sim.scenario import load_scenario
-from ethd_tools.bag_read import Recording, read_recording
-from ethd_tools.bag_write import write_bag
-from ethd_tools.figures import comparison_figure, figure
-from ethd_tools.metrics import PAPER_CLAIMS, compute_metrics
+from ethd_analysis.figures import comparison_figure, figure
+from ethd_analysis.metrics import PAPER_CLAIMS, compute_metrics
+from ethd_bag.bag_read import Recording
 
 
 def _json_safe(d: dict[str, Any]) -> dict[str, Any]:
@@ -33,43 +28,6 @@ def analyse_recording(rec: Recording, out_dir: Path, name: str) -> dict[str, Any
     (out_dir / 'metrics.json').write_text(json.dumps(_json_safe(metrics), indent=2) + '\n')
     figure(rec.columns, name, out_dir / 'figure.png', smooth=smooth)
     return metrics
-
-
-def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mcap'
-                 ) -> tuple[dict[str, Any], Recording, float]:
-    """
-    Play one scenario headless, write its bag, analyse the bag.
-
-    :return: metrics, the recording read back from the bag, wall time of the simulation (s).
-    """
-    scn = load_scenario(name, overrides)
-    out_dir = out / scn.name
-    if out_dir.exists():
-        shutil.rmtree(out_dir)
-    out_dir.mkdir(parents=True)
-    t0 = time.perf_counter()
-    log = run(scn)
-    sim_s = time.perf_counter() - t0
-    write_bag(log, out_dir / 'bag', storage)
-    rec = read_recording(out_dir / 'bag')
-    metrics = analyse_recording(rec, out_dir, scn.name)
-    return metrics, rec, sim_s
-
-
-def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
-              timing: str = 'lockstep') -> tuple[dict[str, Any], Recording, float]:
-    """
-    Play one scenario through the node graph (``ethd up``), analyse its bag.
-
-    :return: metrics, the recording, wall time of the whole run (s).
-    """
-    from ethd_tools.graph_run import up
-    t0 = time.perf_counter()
-    d = up(name, out, timing, overrides, storage)
-    wall = time.perf_counter() - t0
-    rec = read_recording(d / 'bag')
-    metrics = analyse_recording(rec, d, d.name)
-    return metrics, rec, wall
 
 
 #: Position pairs compared between a graph run and the headless run (m).
@@ -98,6 +56,8 @@ def compare_runs(rec: Recording, ref: dict[str, np.ndarray]) -> dict[str, Any]:
 
 def graph_vs_headless(rec: Recording, name: str, overrides: list[str]) -> str:
     """One line: how far a graph run is from the headless run of the same scenario."""
+    from ethd_sim.headless import run
+    from ethd_sim.scenario import load_scenario
     log = run(load_scenario(name, overrides))
     c = compare_runs(rec, log.ticks)
     return (f"{log.scenario.name}: {c['steps']} graph steps, {c['steps_ref']} headless; max "

@@ -10,85 +10,22 @@ rest with SIGINT, and analyses the bag as the headless runner does: the director
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 import shutil
-import signal
-import subprocess
 import time
 from typing import Any
 
 import yaml
 
+from ethd_bringup.graph_params import node_parameters, params_file_data
+from ethd_bringup.nodes import GRAPH, RECORDER, RECORDER_NODE, SIM
+from ethd_bringup.process import NodeProcess, start, stop_all
 from ethd_device.errors import EthdError
-from ethd_sim.graph_params import node_parameters, params_file_data
 from ethd_sim.scenario import load_scenario
-
-GRAPH = (('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
-         ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'))
-SIM = ('ethd_sim', 'sim')
-RECORDER = ('ethd_tools', 'record')
 
 
 class GraphError(EthdError):
     """A graph run failed (a node died, timed out, or left no bag)."""
-
-
-@dataclass
-class NodeProcess:
-    """One started executable with its log file."""
-
-    name: str
-    proc: subprocess.Popen
-    log: Path
-
-    def stop(self, timeout: float = 15.0) -> int:
-        """SIGINT, then wait (SIGKILL after ``timeout``); the exit code."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-        try:
-            return self.proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-            return -9
-
-    def tail(self, n: int = 5) -> str:
-        """Last lines of its log."""
-        try:
-            return '\n'.join(self.log.read_text(errors='replace').splitlines()[-n:])
-        except OSError:
-            return ''
-
-
-def start(pkg: str, exe: str, args: list[str], log_dir: Path,
-          env: dict[str, str] | None = None) -> NodeProcess:
-    """Start ``pkg exe`` (found as ``ros2 run`` finds it), output to ``log_dir/<exe>.log``."""
-    from ethd_tools.cli import find_executable
-    log_dir.mkdir(parents=True, exist_ok=True)
-    log = log_dir / f'{exe}.log'
-    with log.open('w') as f:
-        proc = subprocess.Popen([str(find_executable(pkg, exe)), *args], stdout=f,
-                                stderr=subprocess.STDOUT, env=env)
-    return NodeProcess(exe, proc, log)
-
-
-def wait_for_nodes(names: set[str], timeout: float) -> set[str]:
-    """Wait until the nodes ``names`` (without '/') are in the graph; the ones seen."""
-    import rclpy
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node('ethd_up_watch', context=ctx)
-    seen: set[str] = set()
-    try:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and seen != names:
-            time.sleep(0.1)
-            seen = names & {n for n, ns in node.get_node_names_and_namespaces() if ns == '/'}
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-    return seen
 
 
 def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
@@ -113,7 +50,7 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     params['ethd_sim']['wait_subscribers'] = 4 if record else 3
     # and every node's inputs matched (and the recorder's): no message of step 0 is lost
     params['ethd_sim']['wait_for_nodes'] = ','.join(
-        [pkg for pkg, _ in GRAPH] + (['ethd_recorder'] if record else []))
+        [pkg for pkg, _ in GRAPH] + ([RECORDER_NODE] if record else []))
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
     (d / 'params.yaml').write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))
@@ -122,7 +59,7 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
 
 def recorder_args(d: Path, timing: str, storage: str = 'mcap') -> list[str]:
     """The recorder's command line for a graph run in ``d`` (the sim waits for its ready)."""
-    from ethd_tools.bag_write import TOPICS
+    from ethd_bag.bag_write import TOPICS
     wait = [*TOPICS, '/ethd/markers'] + (['/clock'] if timing == 'lockstep' else [])
     return ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
             '--stamps', 'header' if timing == 'lockstep' else 'receive', '--wait-topics', *wait]
@@ -147,11 +84,6 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
         stop_all(procs)
         raise
     return procs
-
-
-def stop_all(procs: list[NodeProcess]) -> dict[str, int]:
-    """SIGINT every process (last started first); their exit codes."""
-    return {p.name: p.stop() for p in reversed(procs)}
 
 
 def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | None = None,

@@ -22,7 +22,7 @@ from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys.store import Typestore
 import yaml
 
-from ethd_tools.bag_write import STORAGES
+from ethd_bag.bag_write import STORAGES
 
 
 class SplitBagWriter:

@@ -1,7 +1,7 @@
 """
 Write a run (headless log) as a rosbag2 bag with the graph's topics and message types.
 
-Topics (DESIGN.md section 1): /joint_states, /ethd/joint_torques, /ethd/proximity,
+Topics: /joint_states, /ethd/joint_torques, /ethd/proximity,
 /ethd/finger, /ethd/contact, /ethd/controller_state, /ethd/finger_truth. The bag's metadata
 carries the scenario (``custom_data['ethd.scenario']``, YAML) so analysis can name it.
 """
@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any, Protocol
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 import yaml
 
-from ethd_sim.headless import RunLog
-from ethd_tools.typestore import typestore
+from ethd_bag.typestore import typestore
 
 TOPICS = {
     '/joint_states': 'sensor_msgs/msg/JointState',
@@ -29,6 +29,19 @@ TOPICS = {
 }
 JOINT_NAMES = ['joint1', 'joint2']
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+
+
+class RunLog(Protocol):
+    """What the writer needs of a run's log (the headless runner's ``RunLog``)."""
+
+    scenario: Any
+    ticks: dict[str, np.ndarray]
+    scan_t: np.ndarray
+    scan_counts: np.ndarray
+    angles: np.ndarray
+    ring_radius: float
+    modes: list[str]
+    object_ids: list[tuple[str, str]]
 
 
 class MsgFactory:

@@ -23,13 +23,13 @@ from typing import Any
 
 import numpy as np
 
+from ethd_bag.bag_read import Recording
 from ethd_controller.controller import ControlInputs, Controller
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_device.five_bar import ring_position
 from ethd_estimator.estimator import FingerEstimator, Scan
 from ethd_sim.scenario import apply_override, scenario_from_dict
-from ethd_tools.bag_read import Recording
 
 RERUN_COLUMNS = ('tau1', 'tau2', 'fe_x', 'fe_y', 'ft_x', 'ft_y', 'f_x', 'f_y', 'beta',
                  'switch_gain', 'status')

@@ -16,16 +16,12 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 import yaml
 
-from ethd_device.errors import EthdError
-from ethd_tools.typestore import typestore
+from ethd_bag.errors import BagError, bag_error
+from ethd_bag.typestore import typestore
 
 REQUIRED = ('/ethd/controller_state', '/ethd/contact', '/ethd/finger_truth')
 #: Topics the analysis decodes (others, e.g. /clock or /ethd/markers, are only counted).
 ANALYSED = (*REQUIRED, '/ethd/proximity', '/ethd/finger', '/joint_states')
-
-
-class BagError(EthdError):
-    """A bag cannot be read or lacks what is needed; the message says which."""
 
 
 @dataclass
@@ -46,12 +42,6 @@ def _stamp(msg: Any) -> float:
     return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
-def _bag_error(path: Path, what: str, exc: Exception) -> BagError:
-    """A one-line error naming the bag, what is wrong, and rosbags' first line about it."""
-    detail = str(exc).splitlines()[0] if str(exc) else 'no detail'
-    return BagError(f'{path}: {what} ({type(exc).__name__}: {detail})')
-
-
 def _reader(path: Path) -> AnyReader:
     if not path.exists():
         raise BagError(f'{path}: no such bag')
@@ -59,7 +49,7 @@ def _reader(path: Path) -> AnyReader:
         reader = AnyReader([path], default_typestore=typestore())
         reader.open()
     except Exception as exc:  # rosbags raises many types for corrupt input
-        raise _bag_error(path, 'not a readable rosbag2 bag', exc) from None
+        raise bag_error(path, 'not a readable rosbag2 bag', exc) from None
     return reader
 
 
@@ -114,7 +104,7 @@ def load_messages(path: str | Path, topics: list[str] | None = None
         try:
             msgs = [(c.topic, ts, bytes(raw)) for c, ts, raw in reader.messages(conns)]
         except Exception as exc:
-            raise _bag_error(path, 'truncated or corrupted', exc) from None
+            raise bag_error(path, 'truncated or corrupted', exc) from None
         return msgs, have
     finally:
         reader.close()
@@ -186,7 +176,7 @@ def read_recording(path: str | Path) -> Recording:
         except BagError:
             raise
         except Exception as exc:
-            raise _bag_error(path, 'truncated or corrupted', exc) from None
+            raise bag_error(path, 'truncated or corrupted', exc) from None
     finally:
         reader.close()
     ticks = sorted(rows['/ethd/controller_state'])

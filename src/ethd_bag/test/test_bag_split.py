@@ -5,8 +5,8 @@ import shutil
 import numpy as np
 from rosbags.highlevel import AnyReader
 
-from ethd_tools.bag_split import SplitBagWriter
-from ethd_tools.typestore import typestore
+from ethd_bag.bag_split import SplitBagWriter
+from ethd_bag.typestore import typestore
 
 
 def _scan(ts, seq):

@@ -1,0 +1,1 @@
+"""ETHD offline analysis (pure): metrics, figures, re-run, the paper report."""

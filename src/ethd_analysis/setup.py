@@ -1,0 +1,29 @@
+"""Package set-up of ethd_analysis."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'ethd_analysis'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*.py')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='ETHD maintainers',
+    maintainer_email='ethd-maintainers@example.org',
+    description='ETHD offline analysis (pure): metrics, figures, re-run, the paper report.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)

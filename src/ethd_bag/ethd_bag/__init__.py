@@ -1,0 +1,1 @@
+"""ETHD bags (pure): the topic/column schema, typestore, reader, writers."""

@@ -1,0 +1,1 @@
+"""ETHD bring-up: node table, params files, processes, graph and experiment runs."""

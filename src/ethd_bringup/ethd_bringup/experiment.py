@@ -1,0 +1,56 @@
+"""
+Experiment running: a scenario headless or through the node graph, its bag analysed.
+
+Both leave ``DIR/<scenario>/{bag/, metrics.json, figure.png}`` (the graph run also
+``scenario.yaml``, ``params.yaml`` and ``logs/``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+import shutil
+import time
+from typing import Any
+
+from ethd_analysis.report import analyse_recording
+from ethd_bag.bag_read import Recording, read_recording
+from ethd_bag.bag_write import write_bag
+from ethd_bringup.graph_run import up
+from ethd_sim.headless import run
+from ethd_sim.scenario import load_scenario
+
+
+def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mcap'
+                 ) -> tuple[dict[str, Any], Recording, float]:
+    """
+    Play one scenario headless, write its bag, analyse the bag.
+
+    :return: metrics, the recording read back from the bag, wall time of the simulation (s).
+    """
+    scn = load_scenario(name, overrides)
+    out_dir = out / scn.name
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    out_dir.mkdir(parents=True)
+    t0 = time.perf_counter()
+    log = run(scn)
+    sim_s = time.perf_counter() - t0
+    write_bag(log, out_dir / 'bag', storage)
+    rec = read_recording(out_dir / 'bag')
+    metrics = analyse_recording(rec, out_dir, scn.name)
+    return metrics, rec, sim_s
+
+
+def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
+              timing: str = 'lockstep') -> tuple[dict[str, Any], Recording, float]:
+    """
+    Play one scenario through the node graph (``ethd up``), analyse its bag.
+
+    :return: metrics, the recording, wall time of the whole run (s).
+    """
+    t0 = time.perf_counter()
+    d = up(name, out, timing, overrides, storage)
+    wall = time.perf_counter() - t0
+    rec = read_recording(d / 'bag')
+    metrics = analyse_recording(rec, d, d.name)
+    return metrics, rec, wall

@@ -1,0 +1,85 @@
+"""Processes: find an executable as ``ros2 run`` does, start it with its log, stop it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import signal
+import subprocess
+import time
+
+from ethd_device.errors import EthdError
+
+
+def find_executable(pkg: str, exe: str) -> Path:
+    """Find ``<prefix>/lib/<pkg>/<exe>`` on AMENT_PREFIX_PATH, the way ``ros2 run`` does."""
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if not prefix:
+            continue
+        path = Path(prefix) / 'lib' / pkg / exe
+        if path.is_file() and os.access(path, os.X_OK):
+            return path
+    raise EthdError(f"no executable '{exe}' in package '{pkg}' on AMENT_PREFIX_PATH "
+                    '(did you source scripts/env.sh or install/setup.bash?)')
+
+
+@dataclass
+class NodeProcess:
+    """One started executable with its log file."""
+
+    name: str
+    proc: subprocess.Popen
+    log: Path
+
+    def stop(self, timeout: float = 15.0) -> int:
+        """SIGINT, then wait (SIGKILL after ``timeout``); the exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+        try:
+            return self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+            return -9
+
+    def tail(self, n: int = 5) -> str:
+        """Last lines of its log."""
+        try:
+            return '\n'.join(self.log.read_text(errors='replace').splitlines()[-n:])
+        except OSError:
+            return ''
+
+
+def start(pkg: str, exe: str, args: list[str], log_dir: Path,
+          env: dict[str, str] | None = None) -> NodeProcess:
+    """Start ``pkg exe`` (found as ``ros2 run`` finds it), output to ``log_dir/<exe>.log``."""
+    log_dir.mkdir(parents=True, exist_ok=True)
+    log = log_dir / f'{exe}.log'
+    with log.open('w') as f:
+        proc = subprocess.Popen([str(find_executable(pkg, exe)), *args], stdout=f,
+                                stderr=subprocess.STDOUT, env=env)
+    return NodeProcess(exe, proc, log)
+
+
+def wait_for_nodes(names: set[str], timeout: float) -> set[str]:
+    """Wait until the nodes ``names`` (without '/') are in the graph; the ones seen."""
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node('ethd_up_watch', context=ctx)
+    seen: set[str] = set()
+    try:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and seen != names:
+            time.sleep(0.1)
+            seen = names & {n for n, ns in node.get_node_names_and_namespaces() if ns == '/'}
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    return seen
+
+
+def stop_all(procs: list[NodeProcess]) -> dict[str, int]:
+    """SIGINT every process (last started first); their exit codes."""
+    return {p.name: p.stop() for p in reversed(procs)}

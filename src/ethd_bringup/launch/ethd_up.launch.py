@@ -1,0 +1,52 @@
+"""
+``ros2 launch ethd_bringup ethd_up.launch.py scenario:=fig12_smooth timing:=lockstep out:=runs``.
+
+The ROS-install twin of ``ethd up``: writes ``<out>/<scenario>/{scenario.yaml, params.yaml}``
+with the same code, starts the recorder and the five nodes with that params file, and shuts
+everything down (SIGINT) when the sim has played the scenario. Analyse the bag afterwards with
+``ethd analyze <out>/<scenario>/bag``.
+"""
+
+from pathlib import Path
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+
+def _graph(context):
+    from ethd_bringup.graph_run import prepare, recorder_args
+    from ethd_bringup.nodes import GRAPH, RECORDER, SIM
+    scenario = LaunchConfiguration('scenario').perform(context)
+    timing = LaunchConfiguration('timing').perform(context)
+    out = Path(LaunchConfiguration('out').perform(context))
+    record = LaunchConfiguration('record').perform(context).lower() == 'true'
+    _, d = prepare(scenario, out, timing, record=record)
+    params = str(d / 'params.yaml')
+    actions = []
+    if record:
+        actions.append(Node(package=RECORDER[0], executable=RECORDER[1], output='screen',
+                            arguments=recorder_args(d, timing)))
+    actions += [Node(package=pkg, executable=exe, parameters=[params], output='screen')
+                for pkg, exe in GRAPH]
+    sim = Node(package=SIM[0], executable=SIM[1], parameters=[params], output='screen')
+    actions.append(sim)
+    actions.append(RegisterEventHandler(OnProcessExit(
+        target_action=sim, on_exit=[EmitEvent(event=Shutdown(reason='scenario played'))])))
+    return actions
+
+
+def generate_launch_description():
+    """The launch description."""
+    return LaunchDescription([
+        DeclareLaunchArgument('scenario', default_value='fig12_smooth',
+                              description='bundled scenario name or YAML path'),
+        DeclareLaunchArgument('timing', default_value='lockstep',
+                              description='lockstep (sim time) or realtime'),
+        DeclareLaunchArgument('out', default_value='ethd_runs', description='output directory'),
+        DeclareLaunchArgument('record', default_value='true', description='record a bag'),
+        OpaqueFunction(function=_graph),
+    ])
