@@ -13,6 +13,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>ethd_msgs</exec_depend>
   <exec_depend>ethd_device</exec_depend>
+  <exec_depend>ethd_bag</exec_depend>
   <exec_depend>ethd_estimator</exec_depend>
   <exec_depend>ethd_virtual_env</exec_depend>
   <exec_depend>ethd_controller</exec_depend>

@@ -24,22 +24,26 @@ from typing import Any
 import numpy as np
 
 from ethd_bag.bag_read import Recording
+from ethd_bag.schema import CONTROLLER_STATE, FINGER, TickColumns, tick_columns
 from ethd_controller.controller import ControlInputs, Controller
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_device.five_bar import ring_position
 from ethd_estimator.estimator import FingerEstimator, Scan
+from ethd_sim.headless import controller_fields, finger_fields
 from ethd_sim.scenario import apply_override, scenario_from_dict
 
-RERUN_COLUMNS = ('tau1', 'tau2', 'fe_x', 'fe_y', 'ft_x', 'ft_y', 'f_x', 'f_y', 'beta',
-                 'switch_gain', 'status')
+#: What the re-run computes: what the estimator and the controller publish.
+RERUN_TOPICS = (FINGER, CONTROLLER_STATE)
+RERUN_COLUMNS = tick_columns(RERUN_TOPICS)[1:]
 
 
 def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
     """
     Feed the recording's scans and joint states through fresh cores with ``overrides``.
 
-    :return: per-tick columns ``t`` and :data:`RERUN_COLUMNS`.
+    :return: per-tick columns ``t`` and :data:`RERUN_COLUMNS` (the schema's columns of
+        ethd/finger and ethd/controller_state).
     :raises ConfigError: the bag carries no scenario, or an override is invalid.
     """
     if not rec.scenario:
@@ -59,7 +63,7 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
     scene = scn.scene
     t = cols['t']
     n = len(t)
-    out = {c: np.full(n, math.nan) for c in RERUN_COLUMNS}
+    out = TickColumns(n, RERUN_TOPICS)
     scan_t = rec.scan_t
     j = 0
     for k in range(n):
@@ -78,13 +82,9 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
         co = ctl.step(ControlInputs(
             q, dq, (fe.x, fe.y), (fe.vx, fe.vy), cf.d_center, (cf.nx, cf.ny), cr.d_center,
             (cr.nx, cr.ny), 0.0, 0.0, 0.0, fe.age if fe.valid else math.inf))
-        row = (co.torque[0], co.torque[1], co.env_force[0], co.env_force[1],
-               co.tracking_force[0], co.tracking_force[1], fe.x, fe.y, co.beta, co.switch_gain,
-               co.status)
-        for c, v in zip(RERUN_COLUMNS, row):
-            out[c][k] = v
-    out['t'] = t.copy()
-    return out
+        out.add(k, float(t[k]), {FINGER.name: finger_fields(fe, scn.estimator.method),
+                                 CONTROLLER_STATE.name: controller_fields(co)})
+    return out.columns
 
 
 def compare(rec: Recording, again: dict[str, np.ndarray]) -> dict[str, Any]:

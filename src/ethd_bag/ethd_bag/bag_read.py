@@ -1,13 +1,20 @@
 """
 Read a bag of the graph or of the headless runner back into per-tick columns.
 
-The columns are those of ``ethd_sim.headless.TICK_COLUMNS`` that the bag's topics carry, each
-a numpy array aligned on the /ethd/controller_state ticks; messages of the other 1 kHz
-topics are matched to those ticks by header stamp.
+The columns and labels are those of :mod:`ethd_bag.schema` that the bag's topics carry, each
+aligned on the ticks of ``ethd/controller_state``; messages of the other 1 kHz topics are matched
+to those ticks by header stamp. The topics may be in a namespace (``/left/ethd/...``): the one
+stored in the bag's metadata (``ethd.namespace``) or the one its topics show.
+
+Foreign data does not stop the analysis: a message of another type on a topic, one that cannot
+be decoded, with an array field too short, or a scan whose sensor count differs from the other
+scans' is skipped and counted in :attr:`Recording.skipped`.
 """
 
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,11 +24,23 @@ from rosbags.highlevel import AnyReader
 import yaml
 
 from ethd_bag.errors import BagError, bag_error
+from ethd_bag.schema import (
+    NAMESPACE_KEY,
+    PROXIMITY,
+    REQUIRED,
+    SCENARIO_KEY,
+    TICK_TOPIC,
+    Enum,
+    Topic,
+    label_path,
+    namespaces_of,
+    normalise_namespace,
+    parse_path,
+    resolve,
+    tick_topics,
+)
 from ethd_bag.typestore import typestore
-
-REQUIRED = ('/ethd/controller_state', '/ethd/contact', '/ethd/finger_truth')
-#: Topics the analysis decodes (others, e.g. /clock or /ethd/markers, are only counted).
-ANALYSED = (*REQUIRED, '/ethd/proximity', '/ethd/finger', '/joint_states')
+from ethd_device.errors import ConfigError
 
 
 @dataclass
@@ -31,11 +50,64 @@ class Recording:
     path: Path
     columns: dict[str, np.ndarray]
     scenario: dict[str, Any] | None
-    counts: dict[str, int] = field(default_factory=dict)
-    modes: list[str] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)   # messages per topic (absolute)
+    labels: dict[str, list[str]] = field(default_factory=dict)
     scan_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    scan_counts: np.ndarray = field(default_factory=lambda: np.zeros((0, 16)))
+    scan_counts: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     angles: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    namespace: str = ''
+    #: messages left out, per topic: reason -> count
+    skipped: dict[str, dict[str, int]] = field(default_factory=dict)
+
+    @property
+    def modes(self) -> list[str]:
+        """The controller's mode at each tick."""
+        return self.labels.get('mode', [])
+
+    def skipped_summary(self) -> list[str]:
+        """One line per topic with skipped messages (empty: none)."""
+        return [f'{topic}: skipped {sum(r.values())} message(s): '
+                + ', '.join(f'{n} {why}' for why, n in sorted(r.items()))
+                for topic, r in sorted(self.skipped.items())]
+
+
+class _Bad(Exception):
+    """A message that does not fit the schema (the text says why)."""
+
+
+def _getter(path: str) -> Callable[[Any], Any]:
+    top, sub = parse_path(path)
+    if sub is None:
+        return lambda m: getattr(m, top)
+    if isinstance(sub, int):
+        def element(m: Any) -> Any:
+            arr = getattr(m, top)
+            if len(arr) <= sub:
+                raise _Bad(f'{top}[] shorter than {sub + 1}')
+            return arr[sub]
+        return element
+    return lambda m: getattr(getattr(m, top), sub)
+
+
+class _Rows:
+    """Takes one topic's columns and labels out of its decoded messages."""
+
+    def __init__(self, topic: Topic, consts: list[tuple[str, str, Any]]) -> None:
+        self.topic = topic
+        self.cols = [_getter(p) for p in topic.columns.values()]
+        value_of = {name: value for name, _, value in consts}
+        self.labels: list[tuple[Callable[[Any], Any], dict[Any, str] | None]] = []
+        for spec in topic.labels.values():
+            names = {value_of[c]: label for label, c in spec.constants.items()} \
+                if isinstance(spec, Enum) else None
+            self.labels.append((_getter(label_path(spec)), names))
+        self.rows: dict[float, tuple[tuple[float, ...], tuple[str, ...]]] = {}
+
+    def add(self, msg: Any) -> None:
+        values = tuple(float(g(msg)) for g in self.cols)
+        labels = tuple(str(g(msg)) if names is None else names.get(g(msg), str(g(msg)))
+                       for g, names in self.labels)
+        self.rows[round(_stamp(msg), 6)] = (values, labels)
 
 
 def _stamp(msg: Any) -> float:
@@ -72,15 +144,50 @@ def bag_info(path: str | Path) -> tuple[float, dict[str, tuple[str, int]]]:
         reader.close()
 
 
-def bag_scenario(path: str | Path) -> dict[str, Any] | None:
-    """The scenario stored in a bag's metadata (``custom_data['ethd.scenario']``), if any."""
+def bag_custom(path: str | Path) -> dict[str, str]:
+    """The custom data of a bag's metadata (empty if none or unreadable)."""
     try:
         info = yaml.safe_load((Path(path) / 'metadata.yaml').read_text())
         custom = info['rosbag2_bagfile_information'].get('custom_data') or {}
-        scen = yaml.safe_load(custom['ethd.scenario']) if 'ethd.scenario' in custom else None
-    except (OSError, KeyError, TypeError, yaml.YAMLError):
+    except (OSError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        return {}
+    return {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else {}
+
+
+def bag_scenario(path: str | Path) -> dict[str, Any] | None:
+    """The scenario stored in a bag's metadata (``custom_data['ethd.scenario']``), if any."""
+    text = bag_custom(path).get(SCENARIO_KEY)
+    try:
+        scen = yaml.safe_load(text) if text is not None else None
+    except yaml.YAMLError:
         return None
     return scen if isinstance(scen, dict) else None
+
+
+def bag_namespace(path: str | Path, topics: Iterable[str]) -> str:
+    """
+    The namespace of the graph a bag recorded.
+
+    It is the metadata's ``ethd.namespace`` if the bag holds that graph's topics, else the one
+    namespace its topics show.
+
+    :param topics: the bag's topics.
+    :raises BagError: the topics hold graphs of several namespaces.
+    """
+    topics = set(topics)
+    stored = bag_custom(path).get(NAMESPACE_KEY)
+    if stored is not None:
+        try:
+            ns = normalise_namespace(stored)
+        except ConfigError:
+            ns = None
+        if ns is not None and resolve(TICK_TOPIC, ns) in topics:
+            return ns
+    found = namespaces_of(topics)
+    if len(found) > 1:
+        raise BagError(f'{path}: holds the graphs of several namespaces '
+                       f'({", ".join(n or "/" for n in found)}); name one')
+    return found[0] if found else ''
 
 
 def load_messages(path: str | Path, topics: list[str] | None = None
@@ -115,98 +222,100 @@ def bag_topics(path: str | Path) -> dict[str, tuple[str, int]]:
     return bag_info(path)[1]
 
 
-def read_recording(path: str | Path) -> Recording:
+def read_recording(path: str | Path, namespace: str | None = None) -> Recording:
     """
     Read the analysis columns of a bag.
 
+    :param namespace: the graph's namespace in the bag (default: stored or detected).
     :raises BagError: unreadable, truncated or corrupted bag, or a required topic missing.
     """
     path = Path(path)
     reader = _reader(path)
     try:
         topics = {c.topic for c in reader.connections}
-        missing = [t for t in REQUIRED if t not in topics]
+        ns = bag_namespace(path, topics) if namespace is None else normalise_namespace(namespace)
+        missing = [resolve(t, ns) for t in REQUIRED if resolve(t, ns) not in topics]
         if missing:
             raise BagError(f'{path}: lacks topic(s) {", ".join(missing)} needed for analysis')
-        scen = bag_scenario(path)
-        rows: dict[str, dict[float, tuple]] = {t: {} for t in topics}
-        scans_t, scans_c, angles, modes = [], [], np.zeros(0), []
+        ts = typestore()
+        by_topic: dict[str, Topic] = {resolve(t.name, ns): t for t in tick_topics()}
+        scan_topic = resolve(PROXIMITY.name, ns)
+        rows = {name: _Rows(t, ts.fielddefs[t.msgtype][0]) for name, t in by_topic.items()}
+        scans: list[tuple[float, np.ndarray, np.ndarray]] = []
         counts: dict[str, int] = {}
+        skipped: dict[str, Counter] = {}
+
+        def skip(topic: str, why: str) -> None:
+            skipped.setdefault(topic, Counter())[why] += 1
+
         try:
             for conn, _ts, raw in reader.messages():
-                counts[conn.topic] = counts.get(conn.topic, 0) + 1
-                if conn.topic not in ANALYSED:
-                    continue
-                msg = reader.deserialize(raw, conn.msgtype)
                 top = conn.topic
-                if top == '/ethd/proximity':
-                    scans_t.append(_stamp(msg))
-                    scans_c.append(np.asarray(msg.counts))
-                    angles = np.asarray(msg.angles)
+                counts[top] = counts.get(top, 0) + 1
+                if top not in by_topic and top != scan_topic:
                     continue
-                key = round(_stamp(msg), 6)
-                if top == '/ethd/controller_state':
-                    m = msg
-                    rows[top][key] = (
-                        m.status, m.beta, m.switch_gain, m.d_finger, m.d_ring, m.delta_x.x,
-                        m.delta_x.y, m.tracking_force.x, m.tracking_force.y, m.env_force.x,
-                        m.env_force.y, m.ring_position.x, m.ring_position.y, m.saturated,
-                        m.finger_position.x, m.finger_position.y,
-                        *(list(m.torque) + [np.nan, np.nan])[:2], m.mode)
-                elif top == '/ethd/contact':
-                    m = msg
-                    rows[top][key] = (m.d_finger, m.d_ring, m.d_finger_center, m.d_ring_center,
-                                      m.normal.x, m.normal.y, m.normal_ring.x, m.normal_ring.y,
-                                      m.closest_point.x, m.closest_point.y,
-                                      m.closest_point_ring.x, m.closest_point_ring.y)
-                elif top == '/ethd/finger_truth':
-                    m = msg
-                    rows[top][key] = (m.position.x, m.position.y, m.velocity.x, m.velocity.y,
-                                      m.contact_force.x, m.contact_force.y, m.reference.x,
-                                      m.reference.y, m.radius)
-                elif top == '/ethd/finger':
-                    m = msg
-                    rows[top][key] = (m.valid, m.position_ring.x, m.position_ring.y,
-                                      m.position_base.x, m.position_base.y, m.velocity.x,
-                                      m.velocity.y, m.radius, m.measurement_age,
-                                      m.sensors_used)
-                elif top == '/joint_states':
-                    m = msg
-                    rows[top][key] = (*m.position[:2], *m.velocity[:2], *m.effort[:2])
-        except BagError:
-            raise
+                want = PROXIMITY.msgtype if top == scan_topic else by_topic[top].msgtype
+                if conn.msgtype != want:
+                    skip(top, f'of type {conn.msgtype}')
+                    continue
+                try:
+                    msg = reader.deserialize(raw, conn.msgtype)
+                except Exception:  # a foreign definition under the same type name
+                    skip(top, 'undecodable')
+                    continue
+                try:
+                    if top == scan_topic:
+                        scans.append((_stamp(msg), np.asarray(msg.counts),
+                                      np.asarray(msg.angles)))
+                    else:
+                        rows[top].add(msg)
+                except _Bad as exc:
+                    skip(top, str(exc))
+                except (TypeError, ValueError, AttributeError):
+                    skip(top, 'with fields of the wrong kind')
         except Exception as exc:
             raise bag_error(path, 'truncated or corrupted', exc) from None
     finally:
         reader.close()
-    ticks = sorted(rows['/ethd/controller_state'])
+    ticks = sorted(rows[resolve(TICK_TOPIC, ns)].rows)
     if not ticks:
-        raise BagError(f'{path}: /ethd/controller_state holds no messages')
+        raise BagError(f'{path}: {resolve(TICK_TOPIC, ns)} holds no messages')
     t0 = ticks[0]  # times relative to the first tick (real-time bags carry wall-clock stamps)
     cols: dict[str, np.ndarray] = {'t': np.array(ticks) - t0}
-    layout = {
-        '/ethd/controller_state': ('status', 'beta', 'switch_gain', 'd_f', 'd_r', 'dx_x',
-                                   'dx_y', 'ft_x', 'ft_y', 'fe_x', 'fe_y', 'ring_x', 'ring_y',
-                                   'saturated', 'f_x', 'f_y', 'tau1', 'tau2'),
-        '/ethd/contact': ('c_d_finger', 'c_d_ring', 'c_d_fc', 'c_d_rc', 'c_nx', 'c_ny', 'c_nrx',
-                          'c_nry', 'c_px', 'c_py', 'c_prx', 'c_pry'),
-        '/ethd/finger_truth': ('true_x', 'true_y', 'true_vx', 'true_vy', 'fc_x', 'fc_y',
-                               'ref_x', 'ref_y', 'true_radius'),
-        '/ethd/finger': ('f_valid', 'f_rx', 'f_ry', 'f_x_est', 'f_y_est', 'f_vx', 'f_vy',
-                         'f_radius', 'f_age', 'f_used'),
-        '/joint_states': ('q1', 'q2', 'dq1', 'dq2', 'effort1', 'effort2'),
-    }
-    for topic, names in layout.items():
-        if topic not in rows:
+    labels: dict[str, list[str]] = {}
+    for name, r in rows.items():
+        if name not in topics:
             continue
-        table = rows[topic]
-        nan_row = (np.nan,) * (len(names) + (1 if topic == '/ethd/controller_state' else 0))
-        data = [table.get(k, nan_row) for k in ticks]
-        if topic == '/ethd/controller_state':
-            modes = [r[-1] for r in data]
-            data = [r[:-1] for r in data]
-        arr = np.array(data, dtype=float)
-        for i, name in enumerate(names):
-            cols[name] = arr[:, i]
-    return Recording(path, cols, scen, counts, modes, np.array(scans_t) - t0,
-                     np.array(scans_c) if scans_c else np.zeros((0, 16)), angles)
+        t = r.topic
+        nan = ((np.nan,) * len(t.columns), ('',) * len(t.labels))
+        data = [r.rows.get(k, nan) for k in ticks]
+        arr = np.array([d[0] for d in data], dtype=float).reshape(len(ticks), len(t.columns))
+        for i, c in enumerate(t.columns):
+            cols[c] = arr[:, i]
+        for i, c in enumerate(t.labels):
+            labels[c] = [d[1][i] for d in data]
+    scan_t, scan_counts, angles = _good_scans(scans, lambda why: skip(scan_topic, why))
+    return Recording(path, cols, bag_scenario(path), counts, labels, scan_t - t0, scan_counts,
+                     angles, ns, {k: dict(v) for k, v in skipped.items()})
+
+
+def _good_scans(scans: list[tuple[float, np.ndarray, np.ndarray]],
+                skip: Callable[[str], None]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    The scans with the sensor count most scans have (and as many angles as counts).
+
+    :return: stamps (s), counts (one row per scan), the angles of the last good scan.
+    """
+    sizes = Counter(len(c) for _, c, a in scans if len(c) == len(a))
+    n = sizes.most_common(1)[0][0] if sizes else 0
+    good = []
+    for s in scans:
+        if len(s[1]) != len(s[2]):
+            skip(f'with {len(s[1])} counts but {len(s[2])} angles')
+        elif len(s[1]) != n:
+            skip(f'of {len(s[1])} sensors among scans of {n}')
+        else:
+            good.append(s)
+    if not good:
+        return np.zeros(0), np.zeros((0, n)), np.zeros(n)
+    return (np.array([s[0] for s in good]), np.array([s[1] for s in good]), good[-1][2])

@@ -1,164 +1,197 @@
 """
-Write a run (headless log) as a rosbag2 bag with the graph's topics and message types.
+Write a run (the headless runner's log) as a rosbag2 bag with the graph's topics and types.
 
-Topics: /joint_states, /ethd/joint_torques, /ethd/proximity,
-/ethd/finger, /ethd/contact, /ethd/controller_state, /ethd/finger_truth. The bag's metadata
-carries the scenario (``custom_data['ethd.scenario']``, YAML) so analysis can name it.
+What goes where is :mod:`ethd_bag.schema`: every column and label of a tick into its message
+field, the topic's constant fields, the header (stamp = the tick's time, the topic's frame) and
+``seq`` (the tick, or the scan's index). The bag's metadata carries the scenario
+(``custom_data['ethd.scenario']``, YAML) so analysis can name it, and the namespace
+(``ethd.namespace``).
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+from rosbags.interfaces import Nodetype
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys.store import Typestore
 import yaml
 
+from ethd_bag.schema import (
+    NAMESPACE_KEY,
+    PROXIMITY,
+    SCENARIO_KEY,
+    TOPICS,
+    Enum,
+    Topic,
+    label_path,
+    normalise_namespace,
+    parse_path,
+    resolve,
+)
 from ethd_bag.typestore import typestore
 
-TOPICS = {
-    '/joint_states': 'sensor_msgs/msg/JointState',
-    '/ethd/joint_torques': 'sensor_msgs/msg/JointState',
-    '/ethd/proximity': 'ethd_msgs/msg/ProximityScan',
-    '/ethd/finger': 'ethd_msgs/msg/FingerState',
-    '/ethd/contact': 'ethd_msgs/msg/ContactState',
-    '/ethd/controller_state': 'ethd_msgs/msg/ControllerState',
-    '/ethd/finger_truth': 'ethd_msgs/msg/FingerTruth',
-}
-JOINT_NAMES = ['joint1', 'joint2']
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+_NUMPY = {'bool': np.bool_, 'int8': np.int8, 'uint8': np.uint8, 'int16': np.int16,
+          'uint16': np.uint16, 'int32': np.int32, 'uint32': np.uint32, 'int64': np.int64,
+          'uint64': np.uint64, 'float32': np.float32, 'float64': np.float64}
 
 
 class RunLog(Protocol):
-    """What the writer needs of a run's log (the headless runner's ``RunLog``)."""
+    """What the writer needs of a run: per-tick columns and labels, the scans."""
 
-    scenario: Any
-    ticks: dict[str, np.ndarray]
+    ticks: Mapping[str, np.ndarray]
+    labels: Mapping[str, Sequence[str]]
     scan_t: np.ndarray
     scan_counts: np.ndarray
     angles: np.ndarray
     ring_radius: float
-    modes: list[str]
-    object_ids: list[tuple[str, str]]
 
 
-class MsgFactory:
-    """Builds rosbags message objects of the graph's types."""
-
-    def __init__(self) -> None:
-        """Look the classes up once."""
-        ts = typestore()
-        t = ts.types
-        self.ts = ts
-        self.Time = t['builtin_interfaces/msg/Time']
-        self.Header = t['std_msgs/msg/Header']
-        self.Point = t['geometry_msgs/msg/Point']
-        self.Vector3 = t['geometry_msgs/msg/Vector3']
-        self.JointState = t['sensor_msgs/msg/JointState']
-        self.ProximityScan = t['ethd_msgs/msg/ProximityScan']
-        self.FingerState = t['ethd_msgs/msg/FingerState']
-        self.ContactState = t['ethd_msgs/msg/ContactState']
-        self.ControllerState = t['ethd_msgs/msg/ControllerState']
-        self.FingerTruth = t['ethd_msgs/msg/FingerTruth']
-
-    def header(self, t: float, frame: str) -> object:
-        """Header at time t (s)."""
-        ns = int(round(t * 1e9))
-        return self.Header(stamp=self.Time(sec=ns // 1_000_000_000,
-                                           nanosec=ns % 1_000_000_000), frame_id=frame)
-
-    def point(self, x: float, y: float) -> object:
-        """A Point in the plane."""
-        return self.Point(x=float(x), y=float(y), z=0.0)
-
-    def vec(self, x: float, y: float) -> object:
-        """A Vector3 in the plane."""
-        return self.Vector3(x=float(x), y=float(y), z=0.0)
+def _cast(base: str) -> Callable[[Any], Any]:
+    if base == 'bool':
+        return bool
+    if base == 'string':
+        return str
+    if base.startswith(('int', 'uint', 'byte', 'char')):
+        return int
+    return float
 
 
-def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap') -> Path:
+def _default(ts: Typestore, msgtype: str) -> Any:
+    """A message of ``msgtype`` with every field zero / empty."""
+    _, fields = ts.fielddefs[msgtype]
+    kw: dict[str, Any] = {}
+    for name, (nodetype, detail) in fields:
+        if nodetype == Nodetype.NAME:
+            kw[name] = _default(ts, detail)
+        elif nodetype == Nodetype.BASE:
+            kw[name] = '' if detail[0] == 'string' else _cast(detail[0])(0)
+        else:  # array or sequence
+            (elem_type, elem), size = detail
+            if elem_type == Nodetype.BASE and elem[0] in _NUMPY:
+                kw[name] = np.zeros(size if nodetype == Nodetype.ARRAY else 0, _NUMPY[elem[0]])
+            else:
+                kw[name] = []
+    return ts.types[msgtype](**kw)
+
+
+class _Fields:
+    """Sets a topic's schema fields on one reused message object."""
+
+    def __init__(self, ts: Typestore, topic: Topic) -> None:
+        self.topic = topic
+        self.msg = _default(ts, topic.msgtype)
+        consts, fields = ts.fielddefs[topic.msgtype]
+        self._types = {name: (nodetype, detail) for name, (nodetype, detail) in fields}
+        self._consts = {name: value for name, _, value in consts}
+        for top, value in topic.constants.items():
+            if self._types[top][0] in (Nodetype.ARRAY, Nodetype.SEQUENCE):
+                self.set_array(top, list(value))
+            else:
+                setattr(self.msg, top, value)
+        self.has_seq = topic.seq and 'seq' in self._types
+
+    def set_array(self, top: str, values: list[Any]) -> None:
+        """Set the array field ``top`` (numpy array of its element type, or a list)."""
+        (elem_type, elem), _ = self._types[top][1]
+        if elem_type == Nodetype.BASE and elem[0] in _NUMPY:
+            setattr(self.msg, top, np.asarray(values, dtype=_NUMPY[elem[0]]))
+        else:
+            setattr(self.msg, top, list(values))
+
+    def setter(self, path: str, enum: Enum | None = None) -> Callable[[Any], None]:
+        """A function that stores one value (column or label) at ``path``."""
+        top, sub = parse_path(path)
+        nodetype, detail = self._types[top]
+        if enum is not None:
+            codes = {label: self._consts[name] for label, name in enum.constants.items()}
+            return lambda v: setattr(self.msg, top, codes[v])
+        if sub is None:
+            cast = _cast(detail[0]) if nodetype == Nodetype.BASE else (lambda v: v)
+            return lambda v: setattr(self.msg, top, cast(v))
+        if isinstance(sub, str):
+            return lambda v: setattr(getattr(self.msg, top), sub, float(v))
+        raise ValueError(f'{path}: array elements are set together (set_array)')
+
+    def arrays(self, paths: dict[str, str]) -> dict[str, list[tuple[int, str]]]:
+        """Array fields of ``paths`` (column -> path): field -> [(index, column)]."""
+        out: dict[str, list[tuple[int, str]]] = {}
+        for col, path in paths.items():
+            top, sub = parse_path(path)
+            if isinstance(sub, int):
+                out.setdefault(top, []).append((sub, col))
+        return out
+
+    def stamp(self, ts: Typestore, t_ns: int, seq: int) -> None:
+        """Header stamp, frame and seq."""
+        if self.topic.frame is not None:
+            h = self.msg.header
+            h.stamp = ts.types['builtin_interfaces/msg/Time'](
+                sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+            h.frame_id = self.topic.frame
+        if self.has_seq:
+            self.msg.seq = seq
+
+
+def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap',
+              scenario: dict[str, Any] | None = None, namespace: str = '') -> Path:
     """
     Write ``log`` to a new bag directory ``path``.
 
+    :param scenario: the scenario data, stored in the metadata (``ethd.scenario``).
+    :param namespace: the topics' namespace ('' for the root, e.g. '/left').
+    :return: ``path``.
     :raises FileExistsError: when ``path`` exists.
     """
     path = Path(path)
     if path.exists():
         raise FileExistsError(f'{path} exists already, not overwriting')
-    mf = MsgFactory()
-    ts = mf.ts
-    T = log.ticks
+    ns = normalise_namespace(namespace)
+    ts = typestore()
+    T, L = log.ticks, log.labels
     n = len(T['t'])
-    scn = log.scenario
     with Writer(path, version=9, storage_plugin=STORAGES[storage]) as writer:
-        writer.set_custom_data('ethd.scenario', yaml.safe_dump(scn.data, sort_keys=False))
-        conns = {topic: writer.add_connection(topic, mtype, typestore=ts)
-                 for topic, mtype in TOPICS.items()}
-        scans = iter(range(len(log.scan_t)))
-        next_scan = next(scans, None)
-        angles = [float(a) for a in log.angles]
-        rf_env = scn.controller.finger_radius
+        if scenario is not None:
+            writer.set_custom_data(SCENARIO_KEY, yaml.safe_dump(scenario, sort_keys=False))
+        writer.set_custom_data(NAMESPACE_KEY, ns or '/')
+        conns = {t.name: writer.add_connection(resolve(t.name, ns), t.msgtype, typestore=ts)
+                 for t in TOPICS}
+        plans = []
+        for topic in TOPICS:
+            if not topic.per_tick:
+                continue
+            f = _Fields(ts, topic)
+            scalars = [(f.setter(p), T[c]) for c, p in topic.columns.items()
+                       if not isinstance(parse_path(p)[1], int)]
+            scalars += [(f.setter(label_path(s), s if isinstance(s, Enum) else None), L[c])
+                        for c, s in topic.labels.items()]
+            arrays = [(top, [T[c] for _, c in sorted(items)])
+                      for top, items in f.arrays(topic.columns).items()]
+            plans.append((f, scalars, arrays))
+        scan = _Fields(ts, PROXIMITY)
+        fields = PROXIMITY.columns  # the log's scan attributes -> fields
+        scan.set_array(fields['angles'], list(log.angles))
+        scan.setter(fields['ring_radius'])(log.ring_radius)
+        j, n_scans = 0, len(log.scan_t)
         for k in range(n):
             t = float(T['t'][k])
             stamp = int(round(t * 1e9))
-            msgs = []
-            while next_scan is not None and log.scan_t[next_scan] <= t + 1e-12:
-                msgs.append(('/ethd/proximity', mf.ProximityScan(
-                    header=mf.header(log.scan_t[next_scan], 'ring'), seq=next_scan,
-                    counts=np.asarray(log.scan_counts[next_scan], dtype=np.uint16),
-                    angles=np.asarray(angles), ring_radius=float(log.ring_radius))))
-                next_scan = next(scans, None)
-            hdr = mf.header(t, 'base')
-            msgs.append(('/joint_states', mf.JointState(
-                header=hdr, name=JOINT_NAMES,
-                position=np.array([T['q1'][k], T['q2'][k]]),
-                velocity=np.array([T['dq1'][k], T['dq2'][k]]),
-                effort=np.array([T['effort1'][k], T['effort2'][k]]))))
-            valid = bool(T['f_valid'][k])
-            msgs.append(('/ethd/finger', mf.FingerState(
-                header=hdr, seq=k, valid=valid,
-                position_ring=mf.point(T['f_rx'][k], T['f_ry'][k]),
-                position_base=mf.point(T['f_x'][k], T['f_y'][k]),
-                velocity=mf.vec(T['f_vx'][k], T['f_vy'][k]), radius=float(T['f_radius'][k]),
-                measurement_age=float(T['f_age'][k]) if valid else math.inf,
-                method=0 if scn.estimator.method == 'polygon' else 1,
-                sensors_used=int(T['f_used'][k]))))
-            msgs.append(('/ethd/contact', mf.ContactState(
-                header=hdr, seq=k, d_finger=float(T['c_d_finger'][k]),
-                d_ring=float(T['c_d_ring'][k]),
-                d_finger_center=float(T['c_d_fc'][k]), d_ring_center=float(T['c_d_rc'][k]),
-                normal=mf.vec(T['c_nx'][k], T['c_ny'][k]),
-                normal_ring=mf.vec(T['c_nrx'][k], T['c_nry'][k]),
-                closest_point=mf.point(T['c_px'][k], T['c_py'][k]),
-                closest_point_ring=mf.point(T['c_prx'][k], T['c_pry'][k]),
-                object_id=log.object_ids[k][0], object_id_ring=log.object_ids[k][1],
-                finger_radius=rf_env, ring_radius=scn.controller.ring_radius)))
-            status = int(T['status'][k])
-            msgs.append(('/ethd/controller_state', mf.ControllerState(
-                header=hdr, seq=k, mode=log.modes[k], status=status,
-                status_reason='' if status == 0 else 'input stale or invalid',
-                beta=float(T['beta'][k]), switch_gain=float(T['switch_gain'][k]),
-                d_finger=float(T['d_f'][k]), d_ring=float(T['d_r'][k]),
-                delta_x=mf.vec(T['dx_x'][k], T['dx_y'][k]),
-                tracking_force=mf.vec(T['ft_x'][k], T['ft_y'][k]),
-                env_force=mf.vec(T['fe_x'][k], T['fe_y'][k]),
-                ring_position=mf.point(T['ring_x'][k], T['ring_y'][k]),
-                finger_position=mf.point(T['f_x'][k], T['f_y'][k]),
-                torque=np.array([T['tau1'][k], T['tau2'][k]]),
-                saturated=bool(T['saturated'][k]))))
-            msgs.append(('/ethd/joint_torques', mf.JointState(
-                header=hdr, name=JOINT_NAMES, position=np.zeros(0), velocity=np.zeros(0),
-                effort=np.array([T['tau1'][k], T['tau2'][k]]))))
-            msgs.append(('/ethd/finger_truth', mf.FingerTruth(
-                header=hdr, seq=k, position=mf.point(T['true_x'][k], T['true_y'][k]),
-                velocity=mf.vec(T['true_vx'][k], T['true_vy'][k]), radius=scn.finger.radius,
-                contact_force=mf.vec(T['fc_x'][k], T['fc_y'][k]),
-                position_ring=mf.point(T['true_x'][k] - T['true_ring_x'][k],
-                                       T['true_y'][k] - T['true_ring_y'][k]),
-                ring_position=mf.point(T['true_ring_x'][k], T['true_ring_y'][k]),
-                reference=mf.point(T['ref_x'][k], T['ref_y'][k]))))
-            for topic, msg in msgs:
-                writer.write(conns[topic], stamp, ts.serialize_cdr(msg, TOPICS[topic]))
+            while j < n_scans and log.scan_t[j] <= t + 1e-12:
+                scan.stamp(ts, int(round(float(log.scan_t[j]) * 1e9)), j)
+                scan.set_array(fields['scan_counts'], list(log.scan_counts[j]))
+                writer.write(conns[PROXIMITY.name], stamp,
+                             ts.serialize_cdr(scan.msg, PROXIMITY.msgtype))
+                j += 1
+            for f, scalars, arrays in plans:
+                f.stamp(ts, stamp, k)
+                for put, values in scalars:
+                    put(values[k])
+                for top, cols in arrays:
+                    f.set_array(top, [c[k] for c in cols])
+                writer.write(conns[f.topic.name], stamp,
+                             ts.serialize_cdr(f.msg, f.topic.msgtype))
     return path

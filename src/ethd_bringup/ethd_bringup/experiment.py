@@ -35,7 +35,7 @@ def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mca
     t0 = time.perf_counter()
     log = run(scn)
     sim_s = time.perf_counter() - t0
-    write_bag(log, out_dir / 'bag', storage)
+    write_bag(log, out_dir / 'bag', storage, scenario=scn.data)
     rec = read_recording(out_dir / 'bag')
     metrics = analyse_recording(rec, out_dir, scn.name)
     return metrics, rec, sim_s

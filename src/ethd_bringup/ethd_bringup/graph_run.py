@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from ethd_bag.schema import CLOCK, MARKERS, TOPICS, resolve
 from ethd_bringup.graph_params import node_parameters, params_file_data
 from ethd_bringup.nodes import GRAPH, RECORDER, RECORDER_NODE, SIM
 from ethd_bringup.process import NodeProcess, start, stop_all
@@ -59,8 +60,8 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
 
 def recorder_args(d: Path, timing: str, storage: str = 'mcap') -> list[str]:
     """The recorder's command line for a graph run in ``d`` (the sim waits for its ready)."""
-    from ethd_bag.bag_write import TOPICS
-    wait = [*TOPICS, '/ethd/markers'] + (['/clock'] if timing == 'lockstep' else [])
+    wait = [resolve(t.name) for t in TOPICS] + [resolve(MARKERS[0])] + (
+        [CLOCK[0]] if timing == 'lockstep' else [])
     return ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
             '--stamps', 'header' if timing == 'lockstep' else 'receive', '--wait-topics', *wait]
 

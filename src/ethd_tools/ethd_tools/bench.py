@@ -10,7 +10,7 @@ from typing import Any
 from ethd_analysis.metrics import compute_metrics
 from ethd_bag.bag_read import load_messages, read_recording
 from ethd_bag.bag_split import SplitBagWriter
-from ethd_bag.bag_write import TOPICS, write_bag
+from ethd_bag.bag_write import write_bag
 from ethd_bag.typestore import typestore
 from ethd_sim.headless import run
 from ethd_sim.scenario import PAPER_SCENARIOS, load_scenario
@@ -26,12 +26,12 @@ def bench(repeats: int = 3) -> dict[str, Any]:
     sim = min(_timed(lambda: run(scn))[0] for _ in range(repeats))
     log = run(scn)
     with tempfile.TemporaryDirectory() as tmp:
-        w, _ = _timed(lambda: write_bag(log, Path(tmp) / 'b'))
+        w, _ = _timed(lambda: write_bag(log, Path(tmp) / 'b', scenario=scn.data))
         r, rec = _timed(lambda: read_recording(Path(tmp) / 'b'))
         m, _ = _timed(lambda: compute_metrics(rec.columns))
         msgs = sum(rec.counts.values())
-        raw, _ = load_messages(Path(tmp) / 'b')
-        rec_rate = {st: _record_rate(raw, Path(tmp) / f'rec_{st}', st)
+        raw, types = load_messages(Path(tmp) / 'b')
+        rec_rate = {st: _record_rate(raw, types, Path(tmp) / f'rec_{st}', st)
                     for st in ('mcap', 'sqlite3')}
     t0 = time.perf_counter()
     for name in PAPER_SCENARIOS:
@@ -48,11 +48,12 @@ def bench(repeats: int = 3) -> dict[str, Any]:
     }
 
 
-def _record_rate(raw: list[tuple[str, int, bytes]], path: Path, storage: str) -> int:
+def _record_rate(raw: list[tuple[str, int, bytes]], types: dict[str, str], path: Path,
+                 storage: str) -> int:
     """Messages/s the recorder's split writer stores (what bounds a recorder after DDS)."""
     w = SplitBagWriter(path, typestore(), storage, max_duration=10.0)
     for topic in {t for t, _, _ in raw}:
-        w.add_topic(topic, TOPICS[topic])
+        w.add_topic(topic, types[topic])
     t0 = time.perf_counter()
     for topic, ts, data in raw:
         w.write(topic, ts, data)

@@ -20,15 +20,14 @@ import time
 from typing import Any
 
 from ethd_bag.bag_split import SplitBagWriter
+from ethd_bag.schema import CLOCK, JOINT_STATES, TOPICS, resolve
 
-DEFAULT_TOPICS = ('/joint_states', '/clock')
+DEFAULT_TOPICS = (resolve(JOINT_STATES.name), CLOCK[0])
 DEFAULT_PREFIX = '/ethd/'
-#: ethd_msgs types whose CDR starts with a Header followed by ``uint32 seq``.
-SEQ_TYPES = {'ethd_msgs/msg/ProximityScan', 'ethd_msgs/msg/FingerState',
-             'ethd_msgs/msg/ContactState', 'ethd_msgs/msg/ControllerState',
-             'ethd_msgs/msg/FingerTruth'}
+#: Types whose CDR starts with a Header followed by ``uint32 seq``.
+SEQ_TYPES = {t.msgtype for t in TOPICS if t.seq}
 #: Types whose CDR starts with a builtin_interfaces/Time (Header.stamp or Clock.clock).
-STAMPED_TYPES = SEQ_TYPES | {'sensor_msgs/msg/JointState', 'rosgraph_msgs/msg/Clock'}
+STAMPED_TYPES = {t.msgtype for t in TOPICS if t.frame is not None} | {CLOCK[1]}
 
 
 def header_stamp(data: bytes) -> int:
@@ -105,9 +104,8 @@ class Recorder:
         self._ready_pub = None
         self.last_header_ns = 0
         # the project's own topics can be subscribed before anyone publishes them
-        from ethd_bag.bag_write import TOPICS
-        known = dict(TOPICS)
-        known['/clock'] = 'rosgraph_msgs/msg/Clock'
+        known = {resolve(t.name): t.msgtype for t in TOPICS}
+        known[CLOCK[0]] = CLOCK[1]
         for topic, msgtype in known.items():
             if self._wanted(topic):
                 self._subscribe(topic, msgtype)

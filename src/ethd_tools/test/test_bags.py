@@ -5,16 +5,17 @@ import shutil
 import pytest
 
 from ethd_bag.bag_read import BagError, bag_topics, read_recording
-from ethd_bag.bag_write import TOPICS
+from ethd_bag.schema import TOPICS, resolve
 from ethd_tools.cli import main
 
 
 def test_bag_has_every_topic_at_its_rate(paper_runs):
     out, _ = paper_runs
     topics = bag_topics(out / 'fig09_switch' / 'bag')
-    assert set(topics) == set(TOPICS)
+    types = {resolve(t.name): t.msgtype for t in TOPICS}
+    assert set(topics) == set(types)
     for topic, (typ, count) in topics.items():
-        assert typ == TOPICS[topic]
+        assert typ == types[topic]
         expected = 1351 if topic == '/ethd/proximity' else 4501
         assert abs(count - expected) <= 1, topic
 

@@ -74,7 +74,8 @@ def _graph() -> dict[str, set[str]]:
 
 def test_the_module_graph_is_found():
     g = _graph()
-    assert 'ethd_tools.cli' in g and 'ethd_bag.bag_read' in g and 'ethd_bringup.graph_run' in g
+    assert 'ethd_tools.cli' in g and 'ethd_bag.schema' in g and 'ethd_bringup.graph_run' in g
+    assert 'ethd_bag.schema' in g['ethd_sim.headless']
     assert 'ethd_bag.bag_read' in g['ethd_analysis.report']
     assert 'ethd_bringup.process' in g['ethd_tools.smoke']  # an import inside a function
 
