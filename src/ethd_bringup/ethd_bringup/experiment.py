@@ -20,10 +20,12 @@ from ethd_sim.headless import run
 from ethd_sim.scenario import load_scenario
 
 
-def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mcap'
-                 ) -> tuple[dict[str, Any], Recording, float]:
+def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
+                 namespace: str = '') -> tuple[dict[str, Any], Recording, float]:
     """
     Play one scenario headless, write its bag, analyse the bag.
+
+    :param namespace: the bag's topics are those of a graph in this namespace.
 
     :return: metrics, the recording read back from the bag, wall time of the simulation (s).
     """
@@ -35,21 +37,25 @@ def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mca
     t0 = time.perf_counter()
     log = run(scn)
     sim_s = time.perf_counter() - t0
-    write_bag(log, out_dir / 'bag', storage, scenario=scn.data)
+    write_bag(log, out_dir / 'bag', storage, scenario=scn.data, namespace=namespace)
     rec = read_recording(out_dir / 'bag')
     metrics = analyse_recording(rec, out_dir, scn.name)
     return metrics, rec, sim_s
 
 
 def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
-              timing: str = 'lockstep') -> tuple[dict[str, Any], Recording, float]:
+              timing: str = 'lockstep', namespace: str = '', timeout: float | None = None
+              ) -> tuple[dict[str, Any], Recording, float]:
     """
     Play one scenario through the node graph (``ethd up``), analyse its bag.
+
+    :param namespace: the graph's namespace ('' or e.g. '/left').
+    :param timeout: s for the whole run (default: from the scenario's duration).
 
     :return: metrics, the recording, wall time of the whole run (s).
     """
     t0 = time.perf_counter()
-    d = up(name, out, timing, overrides, storage)
+    d = up(name, out, timing, overrides, storage, timeout, namespace=namespace)
     wall = time.perf_counter() - t0
     rec = read_recording(d / 'bag')
     metrics = analyse_recording(rec, d, d.name)

@@ -52,6 +52,12 @@ def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> di
     }
 
 
-def params_file_data(params: dict[str, dict]) -> dict[str, dict]:
-    """The ROS 2 params-file layout of :func:`node_parameters`' result."""
-    return {node: {'ros__parameters': values} for node, values in params.items()}
+def params_file_data(params: dict[str, dict], namespace: str = '') -> dict[str, dict]:
+    """
+    The ROS 2 params-file layout of :func:`node_parameters`' result.
+
+    :param namespace: the nodes' namespace (e.g. '/left'): the keys are then the nodes' fully
+        qualified names (a bare node name only matches a node in the root namespace).
+    """
+    return {(f'{namespace}/{node}' if namespace else node): {'ros__parameters': values}
+            for node, values in params.items()}

@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from ethd_bag.schema import CLOCK, MARKERS, TOPICS, resolve
+from ethd_bag.schema import CLOCK, MARKERS, TOPICS, normalise_namespace
 from ethd_bringup.graph_params import node_parameters, params_file_data
 from ethd_bringup.nodes import GRAPH, RECORDER, RECORDER_NODE, SIM
 from ethd_bringup.process import NodeProcess, start, stop_all
@@ -29,14 +29,20 @@ class GraphError(EthdError):
     """A graph run failed (a node died, timed out, or left no bag)."""
 
 
+def ros_args(namespace: str = '') -> list[str]:
+    """``--ros-args`` and, in a namespace, ``-r __ns:=<namespace>``."""
+    ns = normalise_namespace(namespace)
+    return ['--ros-args', *(['-r', f'__ns:={ns}'] if ns else [])]
+
+
 def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
             param_overrides: dict[str, dict[str, Any]] | None = None,
-            record: bool = True) -> tuple[Any, Path]:
+            record: bool = True, namespace: str = '') -> tuple[Any, Path]:
     """
     Write ``DIR/<scenario>/{scenario.yaml, params.yaml}`` for a graph run.
 
     :param record: a recorder will run (the sim waits for its subscription too).
-
+    :param namespace: the graph's namespace ('' or e.g. '/left').
     :return: the scenario and its run directory.
     """
     scn = load_scenario(name, overrides or [])
@@ -54,33 +60,43 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
         [pkg for pkg, _ in GRAPH] + ([RECORDER_NODE] if record else []))
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
-    (d / 'params.yaml').write_text(yaml.safe_dump(params_file_data(params), sort_keys=False))
+    (d / 'params.yaml').write_text(yaml.safe_dump(
+        params_file_data(params, normalise_namespace(namespace)), sort_keys=False))
     return scn, d
 
 
-def recorder_args(d: Path, timing: str, storage: str = 'mcap') -> list[str]:
-    """The recorder's command line for a graph run in ``d`` (the sim waits for its ready)."""
-    wait = [resolve(t.name) for t in TOPICS] + [resolve(MARKERS[0])] + (
+def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = '') -> list[str]:
+    """
+    The recorder's command line for a graph run in ``d`` (the sim waits for its ready).
+
+    :param namespace: the graph's namespace: the recorder runs in it, and records its topics
+        (the topic names are relative: resolved in the recorder's namespace).
+    """
+    wait = [t.name for t in TOPICS] + [MARKERS[0]] + (
         [CLOCK[0]] if timing == 'lockstep' else [])
-    return ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
+    args = ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
             '--stamps', 'header' if timing == 'lockstep' else 'receive', '--wait-topics', *wait]
+    return args + (ros_args(namespace) if normalise_namespace(namespace) else [])
 
 
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
-                env: dict[str, str] | None = None) -> list[NodeProcess]:
+                env: dict[str, str] | None = None, namespace: str = '') -> list[NodeProcess]:
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
 
     The sim waits for its subscribers before step 0. Returns the processes, the sim last.
+
+    :param namespace: every process runs with ``--ros-args -r __ns:=<namespace>``.
     """
-    ros_args = ['--ros-args', '--params-file', str(d / 'params.yaml')]
+    args = [*ros_args(namespace), '--params-file', str(d / 'params.yaml')]
     logs = d / 'logs'
     procs: list[NodeProcess] = []
     try:
         if record:
-            procs.append(start(*RECORDER, recorder_args(d, timing, storage), logs, env))
-        procs += [start(pkg, exe, ros_args, logs, env) for pkg, exe in GRAPH]
-        procs.append(start(*SIM, ros_args, logs, env))
+            procs.append(start(*RECORDER, recorder_args(d, timing, storage, namespace), logs,
+                               env))
+        procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH]
+        procs.append(start(*SIM, args, logs, env))
     except BaseException:
         stop_all(procs)
         raise
@@ -90,17 +106,18 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
 def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | None = None,
        storage: str = 'mcap', timeout: float | None = None,
        param_overrides: dict[str, dict[str, Any]] | None = None,
-       env: dict[str, str] | None = None) -> Path:
+       env: dict[str, str] | None = None, namespace: str = '') -> Path:
     """
     Run scenario ``name`` through the graph, recorded; return ``DIR/<scenario>``.
 
     :param param_overrides: extra parameters per node name.
+    :param namespace: the graph's namespace ('' or e.g. '/left'): nodes, topics, recorder.
     :raises GraphError: a node failed to start or exited badly, or the run timed out.
     """
-    scn, d = prepare(name, out, timing, overrides, param_overrides)
+    scn, d = prepare(name, out, timing, overrides, param_overrides, namespace=namespace)
     budget = timeout if timeout is not None else 60.0 + scn.duration * (
         40.0 if timing == 'lockstep' else 3.0)
-    procs = start_graph(d, timing, storage, True, env)
+    procs = start_graph(d, timing, storage, True, env, namespace)
     sim = procs[-1]
     try:
         t0 = time.monotonic()

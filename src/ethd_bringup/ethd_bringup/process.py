@@ -62,8 +62,13 @@ def start(pkg: str, exe: str, args: list[str], log_dir: Path,
     return NodeProcess(exe, proc, log)
 
 
-def wait_for_nodes(names: set[str], timeout: float) -> set[str]:
-    """Wait until the nodes ``names`` (without '/') are in the graph; the ones seen."""
+def wait_for_nodes(names: set[str], timeout: float, namespace: str = '') -> set[str]:
+    """
+    Wait until the nodes ``names`` (without '/') are in the graph; the ones seen.
+
+    :param namespace: the nodes' namespace ('' for the root, e.g. '/left').
+    """
+    ns = '/' + namespace.strip('/')
     import rclpy
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
@@ -73,7 +78,7 @@ def wait_for_nodes(names: set[str], timeout: float) -> set[str]:
         end = time.monotonic() + timeout
         while time.monotonic() < end and seen != names:
             time.sleep(0.1)
-            seen = names & {n for n, ns in node.get_node_names_and_namespaces() if ns == '/'}
+            seen = names & {n for n, s in node.get_node_names_and_namespaces() if s == ns}
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)

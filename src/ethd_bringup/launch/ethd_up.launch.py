@@ -2,7 +2,8 @@
 ``ros2 launch ethd_bringup ethd_up.launch.py scenario:=fig12_smooth timing:=lockstep out:=runs``.
 
 The ROS-install twin of ``ethd up``: writes ``<out>/<scenario>/{scenario.yaml, params.yaml}``
-with the same code, starts the recorder and the five nodes with that params file, and shuts
+with the same code, starts the recorder and the five nodes with that params file (all of them
+with ``-r __ns:=<namespace>`` when ``namespace:=/NS`` is given), and shuts
 everything down (SIGINT) when the sim has played the scenario. Analyse the bag afterwards with
 ``ethd analyze <out>/<scenario>/bag``.
 """
@@ -18,21 +19,25 @@ from launch_ros.actions import Node
 
 
 def _graph(context):
+    from ethd_bag.schema import normalise_namespace
     from ethd_bringup.graph_run import prepare, recorder_args
     from ethd_bringup.nodes import GRAPH, RECORDER, SIM
     scenario = LaunchConfiguration('scenario').perform(context)
     timing = LaunchConfiguration('timing').perform(context)
     out = Path(LaunchConfiguration('out').perform(context))
     record = LaunchConfiguration('record').perform(context).lower() == 'true'
-    _, d = prepare(scenario, out, timing, record=record)
+    ns = normalise_namespace(LaunchConfiguration('namespace').perform(context))
+    _, d = prepare(scenario, out, timing, record=record, namespace=ns)
     params = str(d / 'params.yaml')
+    remap = ['-r', f'__ns:={ns}'] if ns else []  # what ethd up gives every process
     actions = []
     if record:
         actions.append(Node(package=RECORDER[0], executable=RECORDER[1], output='screen',
-                            arguments=recorder_args(d, timing)))
-    actions += [Node(package=pkg, executable=exe, parameters=[params], output='screen')
-                for pkg, exe in GRAPH]
-    sim = Node(package=SIM[0], executable=SIM[1], parameters=[params], output='screen')
+                            arguments=recorder_args(d, timing, namespace=ns)))
+    actions += [Node(package=pkg, executable=exe, parameters=[params], output='screen',
+                     ros_arguments=remap) for pkg, exe in GRAPH]
+    sim = Node(package=SIM[0], executable=SIM[1], parameters=[params], output='screen',
+               ros_arguments=remap)
     actions.append(sim)
     actions.append(RegisterEventHandler(OnProcessExit(
         target_action=sim, on_exit=[EmitEvent(event=Shutdown(reason='scenario played'))])))
@@ -48,5 +53,7 @@ def generate_launch_description():
                               description='lockstep (sim time) or realtime'),
         DeclareLaunchArgument('out', default_value='ethd_runs', description='output directory'),
         DeclareLaunchArgument('record', default_value='true', description='record a bag'),
+        DeclareLaunchArgument('namespace', default_value='',
+                              description='ROS namespace of the whole graph, e.g. /left'),
         OpaqueFunction(function=_graph),
     ])

@@ -2,7 +2,8 @@
 The ``ethd`` command line (pip-only install stand-in for ``ros2 run`` / ``ros2 bag``).
 
     ethd experiment [--headless|--lockstep|--realtime] (--all | SCENARIO...) --out DIR
-    ethd up SCENARIO [--lockstep|--realtime] --out DIR [--set key=value ...]
+                    [--namespace NS]
+    ethd up SCENARIO [--lockstep|--realtime] --out DIR [--set key=value ...] [--namespace NS]
     ethd param get|set|list|describe|dump NODE [NAME [VALUE]]
     ethd analyze BAG... [--out DIR] [--rerun key=value ...]
     ethd bag info BAG | ethd bag record -o BAG ... | ethd bag play BAG ...
@@ -36,9 +37,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     how = 'headless' if args.headless else ('realtime' if args.realtime else 'lockstep')
     for name in names:
         if args.headless:
-            metrics, rec, wall = run_headless(name, out, args.set, args.storage)
+            metrics, rec, wall = run_headless(name, out, args.set, args.storage, args.namespace)
         else:
-            metrics, rec, wall = run_graph(name, out, args.set, args.storage, how)
+            metrics, rec, wall = run_graph(name, out, args.set, args.storage, how,
+                                           args.namespace)
             if args.compare_headless:
                 checks.append(graph_vs_headless(rec, name, args.set))
         results.append(metrics)
@@ -63,7 +65,7 @@ def _cmd_up(args: argparse.Namespace) -> int:
     from ethd_bringup.experiment import run_graph
     timing = 'realtime' if args.realtime else 'lockstep'
     metrics, _rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
-                                    timing)
+                                    timing, args.namespace)
     print(f"{metrics['scenario']}: {timing}, {metrics['duration_s']:.2f} s simulated in "
           f"{wall:.1f} s -> {Path(args.out) / metrics['scenario']}")
     return 0
@@ -171,6 +173,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     e.add_argument('--compare-headless', action='store_true',
                    help='also run headless and report the largest differences')
+    e.add_argument('--namespace', default='', metavar='NS',
+                   help='run the graph in this ROS namespace (every process with -r __ns:=NS)')
     e.set_defaults(func=_cmd_experiment)
     u = sub.add_parser('up', help='run one scenario through the node graph and record it')
     u.add_argument('scenario')
@@ -180,6 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument('--out', required=True, help='output directory')
     u.add_argument('--set', action='append', default=[], metavar='KEY=VALUE')
     u.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    u.add_argument('--namespace', default='', metavar='NS',
+                   help='run the graph in this ROS namespace (every process with -r __ns:=NS)')
     u.set_defaults(func=_cmd_up)
     pa = sub.add_parser('param', help='get/set/list/describe/dump parameters of a node')
     pa.add_argument('action', choices=('get', 'set', 'list', 'describe', 'dump'))

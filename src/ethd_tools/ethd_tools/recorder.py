@@ -2,7 +2,9 @@
 The ETHD recorder (``ros2 run ethd_tools record``, ``ethd bag record``): topics -> rosbag2.
 
 Subscribes (raw: the serialized bytes as received, no decode/re-encode) to the chosen topics,
-by default every ``/ethd/*`` topic, ``/joint_states`` and ``/clock`` as they appear, and writes
+by default every ``ethd/*`` topic and ``joint_states`` of its own namespace (``/ethd/*`` and
+``/joint_states`` in the root namespace; ``-r __ns:=/left``: ``/left/ethd/*``, ...) and the global
+``/clock``, as they appear, and writes
 them with :class:`SplitBagWriter` (mcap or sqlite3, optional splitting, ethd_msgs definitions
 stored). SIGINT and SIGTERM stop it cleanly: it keeps taking what is in flight for a moment,
 closes the bag and prints, per topic, the messages written and those it knows it missed (gaps
@@ -20,10 +22,11 @@ import time
 from typing import Any
 
 from ethd_bag.bag_split import SplitBagWriter
-from ethd_bag.schema import CLOCK, JOINT_STATES, TOPICS, resolve
+from ethd_bag.schema import CLOCK, JOINT_STATES, NAMESPACE_KEY, TOPICS, resolve
 
-DEFAULT_TOPICS = (resolve(JOINT_STATES.name), CLOCK[0])
-DEFAULT_PREFIX = '/ethd/'
+#: Recorded by default (relative names: in the recorder's namespace), and every ethd/* topic.
+DEFAULT_TOPICS = (JOINT_STATES.name, CLOCK[0])
+DEFAULT_PREFIX = 'ethd/'
 #: Types whose CDR starts with a Header followed by ``uint32 seq``.
 SEQ_TYPES = {t.msgtype for t in TOPICS if t.seq}
 #: Types whose CDR starts with a builtin_interfaces/Time (Header.stamp or Clock.clock).
@@ -61,7 +64,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('-o', '--output', required=True, help='bag directory to create')
     ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     ap.add_argument('--topics', nargs='+', metavar='TOPIC',
-                    help='topics to record (default: /ethd/*, /joint_states, /clock)')
+                    help="topics to record, relative names in the recorder's namespace "
+                         '(default: ethd/*, joint_states, /clock)')
     ap.add_argument('--max-duration', type=float, default=0.0, metavar='S',
                     help='split: seconds of messages per file (0: no split)')
     ap.add_argument('--max-size', type=int, default=0, metavar='BYTES',
@@ -88,23 +92,28 @@ class Recorder:
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
         from ethd_bag.typestore import typestore
-        custom = {}
+        ns = node.get_namespace().rstrip('/')
+        custom = {NAMESPACE_KEY: ns or '/'}
         if args.scenario:
             with open(args.scenario) as f:
                 custom['ethd.scenario'] = f.read()
         self.node = node
         self.args = args
+        self.ns = ns
+        self.prefix = resolve(DEFAULT_PREFIX, ns)
+        self.defaults = {resolve(t, ns) for t in DEFAULT_TOPICS}
+        self.wait_topics = [resolve(t, ns) for t in args.wait_topics]
         self.bag = SplitBagWriter(args.output, typestore(), args.storage, args.max_duration,
                                   args.max_size, custom)
         self.qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.stats: dict[str, TopicStats] = {}
-        self.explicit = list(args.topics or [])
+        self.explicit = [resolve(t, ns) for t in args.topics or []]
         self.last_msg_wall = time.monotonic()
         self._subs: dict[str, Any] = {}
         self._ready_pub = None
         self.last_header_ns = 0
         # the project's own topics can be subscribed before anyone publishes them
-        known = {resolve(t.name): t.msgtype for t in TOPICS}
+        known = {resolve(t.name, ns): t.msgtype for t in TOPICS}
         known[CLOCK[0]] = CLOCK[1]
         for topic, msgtype in known.items():
             if self._wanted(topic):
@@ -114,7 +123,7 @@ class Recorder:
     def _wanted(self, topic: str) -> bool:
         if self.explicit:
             return topic in self.explicit
-        return topic.startswith(DEFAULT_PREFIX) or topic in DEFAULT_TOPICS
+        return topic.startswith(self.prefix) or topic in self.defaults
 
     def discover(self) -> None:
         """Subscribe to wanted topics that have appeared in the graph."""
@@ -164,10 +173,10 @@ class Recorder:
 
     def check_ready(self) -> None:
         """Announce readiness once every ``--wait-topics`` topic has a matched publisher."""
-        if not self.args.wait_topics or self._ready_pub is not None:
+        if not self.wait_topics or self._ready_pub is not None:
             return
         if all(t in self._subs and self._subs[t].get_publisher_count() > 0
-               for t in self.args.wait_topics):
+               for t in self.wait_topics):
             from std_msgs.msg import String
 
             from ethd_ros.ready import READY_TOPIC, ready_qos
@@ -175,7 +184,7 @@ class Recorder:
             announce = String(data=self.node.get_name())
             self._ready_pub.publish(announce)
             self.node.create_timer(0.5, lambda: self._ready_pub.publish(announce))
-            self.node.get_logger().info(f'all {len(self.args.wait_topics)} topics matched')
+            self.node.get_logger().info(f'all {len(self.wait_topics)} topics matched')
 
     def close(self) -> None:
         """Close the bag; print the summary."""
