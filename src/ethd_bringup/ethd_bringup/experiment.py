@@ -8,11 +8,11 @@ Both leave ``DIR/<scenario>/{bag/, metrics.json, figure.png}`` (the graph run al
 from __future__ import annotations
 
 from pathlib import Path
-import shutil
 import time
 from typing import Any
 
 from ethd_analysis.report import analyse_recording
+from ethd_analysis.rundir import fresh_run_dir
 from ethd_bag.bag_read import Recording, read_recording
 from ethd_bag.bag_write import write_bag
 from ethd_bringup.graph_run import up
@@ -30,10 +30,7 @@ def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mca
     :return: metrics, the recording read back from the bag, wall time of the simulation (s).
     """
     scn = load_scenario(name, overrides)
-    out_dir = out / scn.name
-    if out_dir.exists():
-        shutil.rmtree(out_dir)
-    out_dir.mkdir(parents=True)
+    out_dir = fresh_run_dir(out, scn.name)
     t0 = time.perf_counter()
     log = run(scn)
     sim_s = time.perf_counter() - t0

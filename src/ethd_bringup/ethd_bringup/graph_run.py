@@ -11,12 +11,12 @@ rest with SIGINT, and analyses the bag as the headless runner does: the director
 from __future__ import annotations
 
 from pathlib import Path
-import shutil
 import time
 from typing import Any
 
 import yaml
 
+from ethd_analysis.rundir import fresh_run_dir
 from ethd_bag.schema import CLOCK, MARKERS, TOPICS, normalise_namespace
 from ethd_bringup.graph_params import node_parameters, params_file_data
 from ethd_bringup.nodes import GRAPH, RECORDER, RECORDER_NODE, SIM
@@ -46,10 +46,8 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     :return: the scenario and its run directory.
     """
     scn = load_scenario(name, overrides or [])
-    d = Path(out) / scn.name
-    if d.exists():
-        shutil.rmtree(d)
-    (d / 'logs').mkdir(parents=True)
+    d = fresh_run_dir(out, scn.name)
+    (d / 'logs').mkdir()
     scen_file = d / 'scenario.yaml'
     scen_file.write_text(yaml.safe_dump(scn.data, sort_keys=False))
     params = node_parameters(scn, scen_file.resolve(), timing)

@@ -19,6 +19,7 @@ import json
 import os
 from pathlib import Path
 import sys
+from typing import Any
 
 from ethd_device.errors import EthdError
 
@@ -43,6 +44,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                                            args.namespace)
             if args.compare_headless:
                 checks.append(graph_vs_headless(rec, name, args.set))
+        _report_skipped(rec)
         results.append(metrics)
         recs.append((metrics['scenario'], rec))
         print(f"{metrics['scenario']}: {how}, {metrics['duration_s']:.2f} s simulated in "
@@ -64,8 +66,9 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 def _cmd_up(args: argparse.Namespace) -> int:
     from ethd_bringup.experiment import run_graph
     timing = 'realtime' if args.realtime else 'lockstep'
-    metrics, _rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
-                                    timing, args.namespace)
+    metrics, rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
+                                   timing, args.namespace)
+    _report_skipped(rec)
     print(f"{metrics['scenario']}: {timing}, {metrics['duration_s']:.2f} s simulated in "
           f"{wall:.1f} s -> {Path(args.out) / metrics['scenario']}")
     return 0
@@ -90,6 +93,26 @@ def _rerun(rec: object, name: str, sub: Path, overrides: list[str]) -> None:
           f're-run -> {sub / "rerun.png"}')
 
 
+def _report_skipped(rec: Any) -> None:
+    """One line per topic on stderr for the messages the reader left out."""
+    for line in rec.skipped_summary():
+        print(f'{rec.path}: {line}', file=sys.stderr)
+
+
+def _analysis_name(rec: Any, bag: str) -> str:
+    """The sub-directory of a bag's analysis: its scenario's name, if plain, else its dir's."""
+    from ethd_analysis.rundir import is_plain_name
+    stored = (rec.scenario or {}).get('name')
+    if isinstance(stored, str) and is_plain_name(stored):
+        return stored
+    parent = Path(bag).resolve().parent.name
+    name = parent if is_plain_name(parent) else 'bag'
+    if stored is not None:
+        print(f'{bag}: scenario name {stored!r} in the metadata is not a plain name: '
+              f'analysis written to {name}/', file=sys.stderr)
+    return name
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from ethd_analysis.report import analyse_recording, comparison, metrics_table
     from ethd_bag.bag_read import read_recording
@@ -98,7 +121,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     results, recs = [], []
     for bag in args.bag:
         rec = read_recording(bag)
-        name = (rec.scenario or {}).get('name') or Path(bag).resolve().parent.name
+        _report_skipped(rec)
+        name = _analysis_name(rec, bag)
         sub = out / name
         sub.mkdir(parents=True, exist_ok=True)
         results.append(analyse_recording(rec, sub, name))

@@ -8,13 +8,14 @@ by default every ``ethd/*`` topic and ``joint_states`` of its own namespace (``/
 them with :class:`SplitBagWriter` (mcap or sqlite3, optional splitting, ethd_msgs definitions
 stored). SIGINT and SIGTERM stop it cleanly: it keeps taking what is in flight for a moment,
 closes the bag and prints, per topic, the messages written and those it knows it missed (gaps
-in the ``seq`` field of ethd_msgs messages).
+in the ``seq`` field of ethd_msgs messages), and how many carried a ``seq`` that does not
+continue the topic's sequence (another publisher's, out of order: :class:`SeqTracker`).
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import importlib
 import struct
 import sys
@@ -48,14 +49,49 @@ def header_seq(data: bytes) -> int:
     return seq
 
 
+class SeqTracker:
+    """
+    Messages missed on a topic, from the ``seq`` counters of the messages that came.
+
+    The topic's sequence is the one its first message starts (``seq`` n first: n missed before
+    it, if n is at most ``max_gap``). A message continues it when its ``seq`` is ahead of the
+    last one by at most ``max_gap``; the ones skipped are missed. Any other ``seq`` (backwards,
+    repeated, or far ahead: another publisher on the topic, a restarted one) is *foreign*:
+    counted as such, and it changes nothing of the sequence, so it cannot make millions of
+    messages look missed.
+    """
+
+    def __init__(self, max_gap: int = 100_000) -> None:
+        """:param max_gap: the largest jump still taken as lost messages (100 s at 1 kHz)."""
+        self.max_gap = max_gap
+        self.last: int | None = None
+        self.missed = 0
+        self.foreign = 0
+
+    def add(self, seq: int) -> None:
+        """Count one message's ``seq``."""
+        if self.last is None:  # seq counts from 0: a first seq n means n were missed before it
+            self.missed += seq if seq <= self.max_gap else 0
+            self.last = seq
+        elif self.last < seq <= self.last + 1 + self.max_gap:
+            self.missed += seq - self.last - 1
+            self.last = seq
+        else:
+            self.foreign += 1
+
+
 @dataclass
 class TopicStats:
     """Per-topic counters."""
 
     msgtype: str
     written: int = 0
-    missed: int = 0
-    last_seq: int | None = None
+    seq: SeqTracker = field(default_factory=SeqTracker)
+
+    @property
+    def missed(self) -> int:
+        """Messages known missed (gaps in ``seq``)."""
+        return self.seq.missed
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -161,12 +197,7 @@ class Recorder:
             self.bag.write(topic, stamp, data)
             st.written += 1
             if has_seq:
-                seq = header_seq(data)
-                # seq counts from 0: a first message with seq n means n were missed before it
-                prev = -1 if st.last_seq is None else st.last_seq
-                if seq > prev + 1:
-                    st.missed += seq - prev - 1
-                st.last_seq = seq
+                st.seq.add(header_seq(data))
             self.last_msg_wall = time.monotonic()
 
         self._subs[topic] = self.node.create_subscription(cls, topic, on_msg, self.qos, raw=True)
@@ -192,7 +223,9 @@ class Recorder:
         print(f'recorded {self.bag.path}:')
         for topic in sorted(self.stats):
             s = self.stats[topic]
-            print(f'  {topic:28s} {s.written:8d} written  {s.missed:6d} missed  ({s.msgtype})')
+            foreign = f'  {s.seq.foreign} foreign seq' if s.seq.foreign else ''
+            print(f'  {topic:28s} {s.written:8d} written  {s.missed:6d} missed  ({s.msgtype})'
+                  f'{foreign}')
         sys.stdout.flush()
 
 
