@@ -223,9 +223,9 @@ class Recorder:
         print(f'recorded {self.bag.path}:')
         for topic in sorted(self.stats):
             s = self.stats[topic]
-            foreign = f'  {s.seq.foreign} foreign seq' if s.seq.foreign else ''
+            odd = f'  {s.seq.foreign} out of sequence' if s.seq.foreign else ''
             print(f'  {topic:28s} {s.written:8d} written  {s.missed:6d} missed  ({s.msgtype})'
-                  f'{foreign}')
+                  f'{odd}')
         sys.stdout.flush()
 
 
