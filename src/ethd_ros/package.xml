@@ -12,6 +12,9 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>ethd_device</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>ethd_msgs</exec_depend>
+  <exec_depend>ethd_bag</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -28,7 +28,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
-from ethd_tools.typestore import typestore
+from ethd_bag.typestore import typestore
 
 
 def type_name(rcl_type: type) -> str:
@@ -143,14 +143,17 @@ class WirePublisher:
 
 
 def subscribe(node: Node, rcl_type: type, topic: str, callback: Callable[[Any], None],
-              qos: QoSProfile) -> Subscription | LocalSubscription:
+              qos: QoSProfile, local: bool = True) -> Subscription | LocalSubscription:
     """
     Subscribe raw; ``callback`` gets rosbags messages (undecodable data is dropped).
 
     With the local bus on and a publisher of ``topic`` in this process, the subscription is
     served by it directly.
+
+    :param local: False: always over DDS (an input that closes a loop, like the sim's torque,
+        which would otherwise recurse through the whole chain in lockstep).
     """
-    if _BUS is not None:
+    if _BUS is not None and local:
         resolved = node.resolve_topic_name(topic)
         callbacks = _BUS.subscribers.setdefault(resolved, [])
         if resolved in _BUS.published:

@@ -82,7 +82,8 @@ class SimNode(Node):
         self.pub_truth = WirePublisher(self, FingerTruth, 'ethd/finger_truth', qos)
         self.pub_clock = (self.create_publisher(Clock, '/clock', clock_qos())
                           if self.lockstep else None)
-        self.sub_torque = subscribe(self, JointState, 'ethd/joint_torques', self._on_torque, qos)
+        self.sub_torque = subscribe(self, JointState, 'ethd/joint_torques', self._on_torque, qos,
+                                    local=False)
         self._torque = (0.0, 0.0)
         self._torque_wall = -math.inf
         self._sent_wall = 0.0

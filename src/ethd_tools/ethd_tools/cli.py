@@ -2,7 +2,8 @@
 The ``ethd`` command line (pip-only install stand-in for ``ros2 run`` / ``ros2 bag``).
 
     ethd experiment [--headless|--lockstep|--realtime] (--all | SCENARIO...) --out DIR
-    ethd up SCENARIO [--lockstep|--realtime] --out DIR [--set key=value ...]
+                    [--namespace NS]
+    ethd up SCENARIO [--lockstep|--realtime] --out DIR [--set key=value ...] [--namespace NS]
     ethd param get|set|list|describe|dump NODE [NAME [VALUE]]
     ethd analyze BAG... [--out DIR] [--rerun key=value ...]
     ethd bag info BAG | ethd bag record -o BAG ... | ethd bag play BAG ...
@@ -18,19 +19,15 @@ import json
 import os
 from pathlib import Path
 import sys
+from typing import Any
 
 from ethd_device.errors import EthdError
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
+    from ethd_analysis.report import comparison, graph_vs_headless, metrics_table
+    from ethd_bringup.experiment import run_graph, run_headless
     from ethd_sim.scenario import PAPER_SCENARIOS
-    from ethd_tools.experiment import (
-        comparison,
-        graph_vs_headless,
-        metrics_table,
-        run_graph,
-        run_headless,
-    )
     names = list(PAPER_SCENARIOS) if args.all else args.scenario
     if not names:
         print('ethd experiment: give --all or at least one SCENARIO', file=sys.stderr)
@@ -41,11 +38,13 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     how = 'headless' if args.headless else ('realtime' if args.realtime else 'lockstep')
     for name in names:
         if args.headless:
-            metrics, rec, wall = run_headless(name, out, args.set, args.storage)
+            metrics, rec, wall = run_headless(name, out, args.set, args.storage, args.namespace)
         else:
-            metrics, rec, wall = run_graph(name, out, args.set, args.storage, how)
+            metrics, rec, wall = run_graph(name, out, args.set, args.storage, how,
+                                           args.namespace, deployment=args.deployment)
             if args.compare_headless:
                 checks.append(graph_vs_headless(rec, name, args.set))
+        _report_skipped(rec)
         results.append(metrics)
         recs.append((metrics['scenario'], rec))
         print(f"{metrics['scenario']}: {how}, {metrics['duration_s']:.2f} s simulated in "
@@ -65,10 +64,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _cmd_up(args: argparse.Namespace) -> int:
-    from ethd_tools.experiment import run_graph
+    from ethd_bringup.experiment import run_graph
     timing = 'realtime' if args.realtime else 'lockstep'
-    metrics, _rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
-                                    timing)
+    metrics, rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
+                                   timing, args.namespace, deployment=args.deployment)
+    _report_skipped(rec)
     print(f"{metrics['scenario']}: {timing}, {metrics['duration_s']:.2f} s simulated in "
           f"{wall:.1f} s -> {Path(args.out) / metrics['scenario']}")
     return 0
@@ -80,8 +80,8 @@ def _cmd_param(args: argparse.Namespace) -> int:
 
 
 def _rerun(rec: object, name: str, sub: Path, overrides: list[str]) -> None:
-    from ethd_tools.figures import rerun_figure
-    from ethd_tools.rerun import compare, rerun
+    from ethd_analysis.figures import rerun_figure
+    from ethd_analysis.rerun import compare, rerun
     again = rerun(rec, overrides)
     c = compare(rec, again)
     (sub / 'rerun.json').write_text(json.dumps({'overrides': overrides, **c}, indent=2) + '\n')
@@ -93,15 +93,36 @@ def _rerun(rec: object, name: str, sub: Path, overrides: list[str]) -> None:
           f're-run -> {sub / "rerun.png"}')
 
 
+def _report_skipped(rec: Any) -> None:
+    """One line per topic on stderr for the messages the reader left out."""
+    for line in rec.skipped_summary():
+        print(f'{rec.path}: {line}', file=sys.stderr)
+
+
+def _analysis_name(rec: Any, bag: str) -> str:
+    """The sub-directory of a bag's analysis: its scenario's name, if plain, else its dir's."""
+    from ethd_analysis.rundir import is_plain_name
+    stored = (rec.scenario or {}).get('name')
+    if isinstance(stored, str) and is_plain_name(stored):
+        return stored
+    parent = Path(bag).resolve().parent.name
+    name = parent if is_plain_name(parent) else 'bag'
+    if stored is not None:
+        print(f'{bag}: scenario name {stored!r} in the metadata is not a plain name: '
+              f'analysis written to {name}/', file=sys.stderr)
+    return name
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from ethd_tools.bag_read import read_recording
-    from ethd_tools.experiment import analyse_recording, comparison, metrics_table
+    from ethd_analysis.report import analyse_recording, comparison, metrics_table
+    from ethd_bag.bag_read import read_recording
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results, recs = [], []
     for bag in args.bag:
         rec = read_recording(bag)
-        name = (rec.scenario or {}).get('name') or Path(bag).resolve().parent.name
+        _report_skipped(rec)
+        name = _analysis_name(rec, bag)
         sub = out / name
         sub.mkdir(parents=True, exist_ok=True)
         results.append(analyse_recording(rec, sub, name))
@@ -122,7 +143,7 @@ def _cmd_bag(args: argparse.Namespace) -> int:
     if args.bag_cmd == 'play':
         from ethd_tools.player import main as play
         return play(args.rest)
-    from ethd_tools.bag_read import bag_info
+    from ethd_bag.bag_read import bag_info
     if len(args.rest) != 1:
         print('ethd bag info BAG', file=sys.stderr)
         return 2
@@ -136,19 +157,8 @@ def _cmd_bag(args: argparse.Namespace) -> int:
     return 0
 
 
-def find_executable(pkg: str, exe: str) -> Path:
-    """Find ``<prefix>/lib/<pkg>/<exe>`` on AMENT_PREFIX_PATH, the way ``ros2 run`` does."""
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        if not prefix:
-            continue
-        path = Path(prefix) / 'lib' / pkg / exe
-        if path.is_file() and os.access(path, os.X_OK):
-            return path
-    raise EthdError(f"no executable '{exe}' in package '{pkg}' on AMENT_PREFIX_PATH "
-                    '(did you source scripts/env.sh or install/setup.bash?)')
-
-
 def _cmd_run(args: argparse.Namespace) -> int:
+    from ethd_bringup.process import find_executable
     path = find_executable(args.pkg, args.exe)
     os.execv(str(path), [str(path), *args.args])
     return 0  # not reached
@@ -169,6 +179,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _deployment_arg(p: argparse.ArgumentParser) -> None:
+    from ethd_bringup.nodes import DEPLOYMENTS, SEPARATE_MIN_CORES
+    p.add_argument('--deployment', choices=DEPLOYMENTS, default='auto',
+                   help='the four processing nodes in a process each (separate) or in one '
+                        f'(composed); auto: composed below {SEPARATE_MIN_CORES} cores')
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser."""
     p = argparse.ArgumentParser(prog='ethd', description='ETHD control stack tools')
@@ -187,6 +204,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     e.add_argument('--compare-headless', action='store_true',
                    help='also run headless and report the largest differences')
+    e.add_argument('--namespace', default='', metavar='NS',
+                   help='run the graph in this ROS namespace (every process with -r __ns:=NS)')
+    _deployment_arg(e)
     e.set_defaults(func=_cmd_experiment)
     u = sub.add_parser('up', help='run one scenario through the node graph and record it')
     u.add_argument('scenario')
@@ -196,6 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument('--out', required=True, help='output directory')
     u.add_argument('--set', action='append', default=[], metavar='KEY=VALUE')
     u.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
+    u.add_argument('--namespace', default='', metavar='NS',
+                   help='run the graph in this ROS namespace (every process with -r __ns:=NS)')
+    _deployment_arg(u)
     u.set_defaults(func=_cmd_up)
     pa = sub.add_parser('param', help='get/set/list/describe/dump parameters of a node')
     pa.add_argument('action', choices=('get', 'set', 'list', 'describe', 'dump'))

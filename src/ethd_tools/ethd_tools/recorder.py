@@ -2,33 +2,36 @@
 The ETHD recorder (``ros2 run ethd_tools record``, ``ethd bag record``): topics -> rosbag2.
 
 Subscribes (raw: the serialized bytes as received, no decode/re-encode) to the chosen topics,
-by default every ``/ethd/*`` topic, ``/joint_states`` and ``/clock`` as they appear, and writes
+by default every ``ethd/*`` topic and ``joint_states`` of its own namespace (``/ethd/*`` and
+``/joint_states`` in the root namespace; ``-r __ns:=/left``: ``/left/ethd/*``, ...) and the global
+``/clock``, as they appear, and writes
 them with :class:`SplitBagWriter` (mcap or sqlite3, optional splitting, ethd_msgs definitions
 stored). SIGINT and SIGTERM stop it cleanly: it keeps taking what is in flight for a moment,
 closes the bag and prints, per topic, the messages written and those it knows it missed (gaps
-in the ``seq`` field of ethd_msgs messages).
+in the ``seq`` field of ethd_msgs messages), and how many carried a ``seq`` that does not
+continue the topic's sequence (another publisher's, out of order: :class:`SeqTracker`).
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import importlib
 import struct
 import sys
 import time
 from typing import Any
 
-from ethd_tools.bag_split import SplitBagWriter
+from ethd_bag.bag_split import SplitBagWriter
+from ethd_bag.schema import CLOCK, JOINT_STATES, NAMESPACE_KEY, TOPICS, resolve
 
-DEFAULT_TOPICS = ('/joint_states', '/clock')
-DEFAULT_PREFIX = '/ethd/'
-#: ethd_msgs types whose CDR starts with a Header followed by ``uint32 seq``.
-SEQ_TYPES = {'ethd_msgs/msg/ProximityScan', 'ethd_msgs/msg/FingerState',
-             'ethd_msgs/msg/ContactState', 'ethd_msgs/msg/ControllerState',
-             'ethd_msgs/msg/FingerTruth'}
+#: Recorded by default (relative names: in the recorder's namespace), and every ethd/* topic.
+DEFAULT_TOPICS = (JOINT_STATES.name, CLOCK[0])
+DEFAULT_PREFIX = 'ethd/'
+#: Types whose CDR starts with a Header followed by ``uint32 seq``.
+SEQ_TYPES = {t.msgtype for t in TOPICS if t.seq}
 #: Types whose CDR starts with a builtin_interfaces/Time (Header.stamp or Clock.clock).
-STAMPED_TYPES = SEQ_TYPES | {'sensor_msgs/msg/JointState', 'rosgraph_msgs/msg/Clock'}
+STAMPED_TYPES = {t.msgtype for t in TOPICS if t.frame is not None} | {CLOCK[1]}
 
 
 def header_stamp(data: bytes) -> int:
@@ -46,14 +49,49 @@ def header_seq(data: bytes) -> int:
     return seq
 
 
+class SeqTracker:
+    """
+    Messages missed on a topic, from the ``seq`` counters of the messages that came.
+
+    The topic's sequence is the one its first message starts (``seq`` n first: n missed before
+    it, if n is at most ``max_gap``). A message continues it when its ``seq`` is ahead of the
+    last one by at most ``max_gap``; the ones skipped are missed. Any other ``seq`` (backwards,
+    repeated, or far ahead: another publisher on the topic, a restarted one) is *foreign*:
+    counted as such, and it changes nothing of the sequence, so it cannot make millions of
+    messages look missed.
+    """
+
+    def __init__(self, max_gap: int = 100_000) -> None:
+        """:param max_gap: the largest jump still taken as lost messages (100 s at 1 kHz)."""
+        self.max_gap = max_gap
+        self.last: int | None = None
+        self.missed = 0
+        self.foreign = 0
+
+    def add(self, seq: int) -> None:
+        """Count one message's ``seq``."""
+        if self.last is None:  # seq counts from 0: a first seq n means n were missed before it
+            self.missed += seq if seq <= self.max_gap else 0
+            self.last = seq
+        elif self.last < seq <= self.last + 1 + self.max_gap:
+            self.missed += seq - self.last - 1
+            self.last = seq
+        else:
+            self.foreign += 1
+
+
 @dataclass
 class TopicStats:
     """Per-topic counters."""
 
     msgtype: str
     written: int = 0
-    missed: int = 0
-    last_seq: int | None = None
+    seq: SeqTracker = field(default_factory=SeqTracker)
+
+    @property
+    def missed(self) -> int:
+        """Messages known missed (gaps in ``seq``)."""
+        return self.seq.missed
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -62,7 +100,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('-o', '--output', required=True, help='bag directory to create')
     ap.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     ap.add_argument('--topics', nargs='+', metavar='TOPIC',
-                    help='topics to record (default: /ethd/*, /joint_states, /clock)')
+                    help="topics to record, relative names in the recorder's namespace "
+                         '(default: ethd/*, joint_states, /clock)')
     ap.add_argument('--max-duration', type=float, default=0.0, metavar='S',
                     help='split: seconds of messages per file (0: no split)')
     ap.add_argument('--max-size', type=int, default=0, metavar='BYTES',
@@ -88,26 +127,30 @@ class Recorder:
         """Open the bag and subscribe to the topics known so far."""
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-        from ethd_tools.typestore import typestore
-        custom = {}
+        from ethd_bag.typestore import typestore
+        ns = node.get_namespace().rstrip('/')
+        custom = {NAMESPACE_KEY: ns or '/'}
         if args.scenario:
             with open(args.scenario) as f:
                 custom['ethd.scenario'] = f.read()
         self.node = node
         self.args = args
+        self.ns = ns
+        self.prefix = resolve(DEFAULT_PREFIX, ns)
+        self.defaults = {resolve(t, ns) for t in DEFAULT_TOPICS}
+        self.wait_topics = [resolve(t, ns) for t in args.wait_topics]
         self.bag = SplitBagWriter(args.output, typestore(), args.storage, args.max_duration,
                                   args.max_size, custom)
         self.qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.stats: dict[str, TopicStats] = {}
-        self.explicit = list(args.topics or [])
+        self.explicit = [resolve(t, ns) for t in args.topics or []]
         self.last_msg_wall = time.monotonic()
         self._subs: dict[str, Any] = {}
         self._ready_pub = None
         self.last_header_ns = 0
         # the project's own topics can be subscribed before anyone publishes them
-        from ethd_tools.bag_write import TOPICS
-        known = dict(TOPICS)
-        known['/clock'] = 'rosgraph_msgs/msg/Clock'
+        known = {resolve(t.name, ns): t.msgtype for t in TOPICS}
+        known[CLOCK[0]] = CLOCK[1]
         for topic, msgtype in known.items():
             if self._wanted(topic):
                 self._subscribe(topic, msgtype)
@@ -116,7 +159,7 @@ class Recorder:
     def _wanted(self, topic: str) -> bool:
         if self.explicit:
             return topic in self.explicit
-        return topic.startswith(DEFAULT_PREFIX) or topic in DEFAULT_TOPICS
+        return topic.startswith(self.prefix) or topic in self.defaults
 
     def discover(self) -> None:
         """Subscribe to wanted topics that have appeared in the graph."""
@@ -154,22 +197,17 @@ class Recorder:
             self.bag.write(topic, stamp, data)
             st.written += 1
             if has_seq:
-                seq = header_seq(data)
-                # seq counts from 0: a first message with seq n means n were missed before it
-                prev = -1 if st.last_seq is None else st.last_seq
-                if seq > prev + 1:
-                    st.missed += seq - prev - 1
-                st.last_seq = seq
+                st.seq.add(header_seq(data))
             self.last_msg_wall = time.monotonic()
 
         self._subs[topic] = self.node.create_subscription(cls, topic, on_msg, self.qos, raw=True)
 
     def check_ready(self) -> None:
         """Announce readiness once every ``--wait-topics`` topic has a matched publisher."""
-        if not self.args.wait_topics or self._ready_pub is not None:
+        if not self.wait_topics or self._ready_pub is not None:
             return
         if all(t in self._subs and self._subs[t].get_publisher_count() > 0
-               for t in self.args.wait_topics):
+               for t in self.wait_topics):
             from std_msgs.msg import String
 
             from ethd_ros.ready import READY_TOPIC, ready_qos
@@ -177,7 +215,7 @@ class Recorder:
             announce = String(data=self.node.get_name())
             self._ready_pub.publish(announce)
             self.node.create_timer(0.5, lambda: self._ready_pub.publish(announce))
-            self.node.get_logger().info(f'all {len(self.args.wait_topics)} topics matched')
+            self.node.get_logger().info(f'all {len(self.wait_topics)} topics matched')
 
     def close(self) -> None:
         """Close the bag; print the summary."""
@@ -185,7 +223,9 @@ class Recorder:
         print(f'recorded {self.bag.path}:')
         for topic in sorted(self.stats):
             s = self.stats[topic]
-            print(f'  {topic:28s} {s.written:8d} written  {s.missed:6d} missed  ({s.msgtype})')
+            odd = f'  {s.seq.foreign} out of sequence' if s.seq.foreign else ''
+            print(f'  {topic:28s} {s.written:8d} written  {s.missed:6d} missed  ({s.msgtype})'
+                  f'{odd}')
         sys.stdout.flush()
 
 

@@ -1,0 +1,166 @@
+"""
+``ethd up``: one scenario through the real node graph, in separate processes.
+
+Writes ``DIR/<scenario>/scenario.yaml`` (overrides applied) and ``params.yaml`` (every node's
+parameters, ROS 2 params-file layout), starts the recorder, the ring driver, estimator, virtual
+environment and controller (deployment ``separate``: a process each; ``composed``: one process,
+``ethd_bringup composed``; ``auto``: composed below 6 cores), then the sim (which exits when the
+scenario is played), stops the rest with SIGINT, and analyses the bag as the headless runner
+does: the directory ends up as ``{bag/, metrics.json, figure.png, scenario.yaml, params.yaml,
+logs/}``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+import time
+from typing import Any
+
+import yaml
+
+from ethd_analysis.rundir import fresh_run_dir
+from ethd_bag.schema import CLOCK, MARKERS, TOPICS, normalise_namespace
+from ethd_bringup.graph_params import node_parameters, params_file_data
+from ethd_bringup.nodes import (
+    COMPOSED,
+    GRAPH,
+    RECORDER,
+    RECORDER_NODE,
+    SIM,
+    joint_state_subscribers,
+    resolve_deployment,
+)
+from ethd_bringup.process import NodeProcess, start, stop_all
+from ethd_device.errors import EthdError
+from ethd_sim.scenario import load_scenario
+
+
+class GraphError(EthdError):
+    """A graph run failed (a node died, timed out, or left no bag)."""
+
+
+def ros_args(namespace: str = '') -> list[str]:
+    """``--ros-args`` and, in a namespace, ``-r __ns:=<namespace>``."""
+    ns = normalise_namespace(namespace)
+    return ['--ros-args', *(['-r', f'__ns:={ns}'] if ns else [])]
+
+
+def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
+            param_overrides: dict[str, dict[str, Any]] | None = None,
+            record: bool = True, namespace: str = '', deployment: str = 'separate'
+            ) -> tuple[Any, Path]:
+    """
+    Write ``DIR/<scenario>/{scenario.yaml, params.yaml}`` for a graph run.
+
+    :param record: a recorder will run (the sim waits for its subscription too).
+    :param namespace: the graph's namespace ('' or e.g. '/left').
+    :param deployment: 'separate', 'composed' or 'auto' (see :func:`start_graph`).
+    :return: the scenario and its run directory.
+    """
+    scn = load_scenario(name, overrides or [])
+    d = fresh_run_dir(out, scn.name)
+    (d / 'logs').mkdir()
+    scen_file = d / 'scenario.yaml'
+    scen_file.write_text(yaml.safe_dump(scn.data, sort_keys=False))
+    params = node_parameters(scn, scen_file.resolve(), timing)
+    # joint_states subscribers before step 0: estimator, env, controller (+ recorder)
+    params['ethd_sim']['wait_subscribers'] = joint_state_subscribers(
+        resolve_deployment(deployment), record)
+    # and every node's inputs matched (and the recorder's): no message of step 0 is lost
+    params['ethd_sim']['wait_for_nodes'] = ','.join(
+        [pkg for pkg, _ in GRAPH] + ([RECORDER_NODE] if record else []))
+    for node, extra in (param_overrides or {}).items():
+        params.setdefault(node, {}).update(extra)
+    (d / 'params.yaml').write_text(yaml.safe_dump(
+        params_file_data(params, normalise_namespace(namespace)), sort_keys=False))
+    return scn, d
+
+
+def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = '') -> list[str]:
+    """
+    The recorder's command line for a graph run in ``d`` (the sim waits for its ready).
+
+    :param namespace: the graph's namespace: the recorder runs in it, and records its topics
+        (the topic names are relative: resolved in the recorder's namespace).
+    """
+    wait = [t.name for t in TOPICS] + [MARKERS[0]] + (
+        [CLOCK[0]] if timing == 'lockstep' else [])
+    args = ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
+            '--stamps', 'header' if timing == 'lockstep' else 'receive', '--wait-topics', *wait]
+    return args + (ros_args(namespace) if normalise_namespace(namespace) else [])
+
+
+def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
+                env: dict[str, str] | None = None, namespace: str = '',
+                deployment: str = 'separate') -> list[NodeProcess]:
+    """
+    Start the recorder (optional), the four nodes and the sim, all at once.
+
+    The sim waits for its subscribers before step 0. Returns the processes, the sim last.
+
+    :param namespace: every process runs with ``--ros-args -r __ns:=<namespace>``.
+    :param deployment: 'separate' (a process per node), 'composed' (the four processing
+        nodes in one process with the in-process bus) or 'auto' (composed below 6 cores);
+        must be the one given to :func:`prepare`.
+    """
+    args = [*ros_args(namespace), '--params-file', str(d / 'params.yaml')]
+    logs = d / 'logs'
+    procs: list[NodeProcess] = []
+    try:
+        if record:
+            procs.append(start(*RECORDER, recorder_args(d, timing, storage, namespace), logs,
+                               env))
+        if resolve_deployment(deployment) == 'composed':
+            procs.append(start(*COMPOSED, args, logs, env))
+        else:
+            procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH]
+        procs.append(start(*SIM, args, logs, env))
+    except BaseException:
+        stop_all(procs)
+        raise
+    return procs
+
+
+def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | None = None,
+       storage: str = 'mcap', timeout: float | None = None,
+       param_overrides: dict[str, dict[str, Any]] | None = None,
+       env: dict[str, str] | None = None, namespace: str = '', deployment: str = 'auto'
+       ) -> Path:
+    """
+    Run scenario ``name`` through the graph, recorded; return ``DIR/<scenario>``.
+
+    :param param_overrides: extra parameters per node name.
+    :param namespace: the graph's namespace ('' or e.g. '/left'): nodes, topics, recorder.
+    :param deployment: 'auto' (composed below 6 cores), 'separate' or 'composed'.
+    :raises GraphError: a node failed to start or exited badly, or the run timed out.
+    """
+    scn, d = prepare(name, out, timing, overrides, param_overrides, namespace=namespace,
+                     deployment=deployment)
+    budget = timeout if timeout is not None else 60.0 + scn.duration * (
+        40.0 if timing == 'lockstep' else 3.0)
+    procs = start_graph(d, timing, storage, True, env, namespace, deployment)
+    sim = procs[-1]
+    try:
+        t0 = time.monotonic()
+        while sim.proc.poll() is None:
+            if time.monotonic() - t0 > budget:
+                raise GraphError(f'{scn.name}: not done after {budget:.0f} s '
+                                 f'(sim log: {sim.tail(2)})')
+            _check_alive(procs[:-1])
+            time.sleep(0.05)
+        if sim.proc.returncode != 0:
+            raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
+        time.sleep(0.3)  # the last step's messages reach the recorder
+    finally:
+        codes = stop_all(procs)
+    bad = {n: c for n, c in codes.items() if c != 0}
+    if bad:
+        raise GraphError('exited badly: ' + ', '.join(
+            f'{n} ({c}): {next(p for p in procs if p.name == n).tail(2)}' for n, c in bad.items()))
+    return d
+
+
+def _check_alive(procs: list[NodeProcess]) -> None:
+    for p in procs:
+        if p.proc.poll() is not None:
+            raise GraphError(f'{p.name} exited early with code {p.proc.returncode}: {p.tail()}')

@@ -1,0 +1,45 @@
+"""
+The node table of the graph: which executables a graph run starts, by (package, executable).
+
+The node of each executable has the package's name (``/ethd_ring_driver``, ...), the recorder
+is ``/ethd_recorder``.
+"""
+
+from __future__ import annotations
+
+#: The four processing nodes, started before the sim.
+GRAPH = (('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
+         ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'))
+#: The sim, started last (it waits for the others before step 0).
+SIM = ('ethd_sim', 'sim')
+#: The recorder (an ethd_tools executable, started by name).
+RECORDER = ('ethd_tools', 'record')
+RECORDER_NODE = 'ethd_recorder'
+#: The composed control side: ring driver, estimator, virtual env and controller in one
+#: process (``ethd_bringup composed``), the sim and the recorder in their own.
+COMPOSED = ('ethd_bringup', 'composed')
+#: How the four processing nodes are deployed: one process each, or composed in one.
+DEPLOYMENTS = ('auto', 'separate', 'composed')
+#: ``auto`` composes below this many cores: five node processes and a recorder each want one.
+SEPARATE_MIN_CORES = 6
+
+
+def resolve_deployment(deployment: str, cores: int | None = None) -> str:
+    """
+    'separate' or 'composed' for ``deployment`` ('auto': by the core count).
+
+    :raises ValueError: an unknown deployment.
+    """
+    if deployment not in DEPLOYMENTS:
+        raise ValueError(f"deployment must be one of {', '.join(DEPLOYMENTS)}, got "
+                         f"'{deployment}'")
+    if deployment != 'auto':
+        return deployment
+    import os
+    return 'separate' if (cores or os.cpu_count() or 1) >= SEPARATE_MIN_CORES else 'composed'
+
+
+def joint_state_subscribers(deployment: str, record: bool) -> int:
+    """DDS subscribers of joint_states the sim waits for before step 0."""
+    # composed: the control nodes share one subscription (the in-process bus)
+    return (1 if deployment == 'composed' else 3) + (1 if record else 0)
