@@ -40,7 +40,6 @@ from ethd_device.device import CONTROL_RATE
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
-from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import to_ns
 from ethd_ros.tick_gate import Tick
@@ -106,9 +105,9 @@ class ControllerNode(Node):
                                      apply=self._apply)
         self.ctl = Controller(controller_params(p.values))
         self.lockstep = p['timing'] == 'lockstep'
-        qos = stream_qos(self.lockstep)
-        self.pub_tau = WirePublisher(self, JointState, 'ethd/joint_torques', qos)
-        self.pub_state = WirePublisher(self, ControllerState, 'ethd/controller_state', qos)
+        self.pub_tau = WirePublisher(self, JointState, 'ethd/joint_torques', self.lockstep)
+        self.pub_state = WirePublisher(self, ControllerState, 'ethd/controller_state',
+                                       self.lockstep)
         self.ticks = TickInputs(self, p, self._on_tick, {
             'finger': (FingerState, 'ethd/finger'), 'contact': (ContactState, 'ethd/contact')})
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))

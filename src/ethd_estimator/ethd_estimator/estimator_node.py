@@ -84,7 +84,7 @@ class EstimatorNode(Node):
         self.est = FingerEstimator(_config(p.values))
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
-        self.pub = WirePublisher(self, FingerState, 'ethd/finger', stream_qos(self.lockstep))
+        self.pub = WirePublisher(self, FingerState, 'ethd/finger', self.lockstep)
         self.seq = 0
         self.bad_scans = 0
         self._scans: deque[Any] = deque(maxlen=50)   # real time: scans since the last tick

@@ -24,7 +24,6 @@ from ethd_msgs.msg import ProximityScan
 from ethd_ring_driver.backend import BACKENDS, RingBackend, backend_class, backend_params
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
-from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.ticks import timing_params
 from ethd_ros.wire import M, WirePublisher, header
@@ -61,7 +60,7 @@ class RingDriverNode(Node):
         self.lockstep = p['timing'] == 'lockstep'
         sensors = RingSensors(ring_radius=p['ring_radius'], count=p['sensor_count'])
         self.angles = np.asarray(sensors.angles, dtype=float)
-        self.pub = WirePublisher(self, ProximityScan, 'ethd/proximity', stream_qos(self.lockstep))
+        self.pub = WirePublisher(self, ProximityScan, 'ethd/proximity', self.lockstep)
         self.seq = 0
         self.backend: RingBackend = backend_class(p['backend'])(self, p, self._publish)
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))

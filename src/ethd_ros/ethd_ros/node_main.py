@@ -9,6 +9,7 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
   (e.g. ``1`` or ``0,1``) for a CPU affinity; a refusal is logged, never fatal. The garbage
   collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
   stay short.
+- ``ETHD_PROFILE=/tmp/prof-{pid}.out``: a cProfile of the spin loop, written at the stop.
 - A second SIGINT during teardown (a terminal's Ctrl-C reaches the whole process group, and
   ``ros2 launch`` forwards one more) is ignored: no traceback.
 """
@@ -33,6 +34,8 @@ EXECUTOR_ENV = 'ETHD_EXECUTOR'
 PRIORITY_ENV = 'ETHD_RT_PRIORITY'
 #: Environment variable: comma-separated CPUs the process may run on; unset: all.
 CPUS_ENV = 'ETHD_CPUS'
+#: Environment variable: write a cProfile of the spin loop to this path (``{pid}`` expands).
+PROFILE_ENV = 'ETHD_PROFILE'
 
 
 def make_executor(context: rclpy.Context | None = None) -> Executor:
@@ -137,7 +140,18 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         for node in nodes:
             executor.add_node(node)
         tune_process(nodes[0].get_logger().info)
-        spin(executor)
+        profile = os.environ.get(PROFILE_ENV)
+        if profile:
+            import cProfile
+            profiler = cProfile.Profile()
+            profiler.enable()
+            try:
+                spin(executor)
+            finally:
+                profiler.disable()
+                profiler.dump_stats(profile.replace('{pid}', str(os.getpid())))
+        else:
+            spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except _startup_errors() as exc:

@@ -29,6 +29,7 @@ from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
 from ethd_bag.typestore import typestore
+from ethd_ros.qos import stream_qos
 
 
 def type_name(rcl_type: type) -> str:
@@ -117,9 +118,9 @@ class LocalSubscription:
 class WirePublisher:
     """A publisher of rosbags messages, sent as CDR bytes."""
 
-    def __init__(self, node: Node, rcl_type: type, topic: str, qos: QoSProfile) -> None:
-        """Create the rclpy publisher of ``rcl_type`` on ``topic``."""
-        self.pub = node.create_publisher(rcl_type, topic, qos)
+    def __init__(self, node: Node, rcl_type: type, topic: str, lockstep: bool) -> None:
+        """Create the rclpy publisher of ``rcl_type`` on ``topic`` (a data stream's QoS)."""
+        self.pub = node.create_publisher(rcl_type, topic, stream_qos(lockstep, writer=True))
         self.name = type_name(rcl_type)
         self._serialize = typestore().serialize_cdr
         self._local: list[Callable[[Any], None]] = []

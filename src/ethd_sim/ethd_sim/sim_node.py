@@ -78,8 +78,8 @@ class SimNode(Node):
         self.retries = 0
         self.overruns = 0
         qos = stream_qos(self.lockstep)
-        self.pub_js = WirePublisher(self, JointState, 'joint_states', qos)
-        self.pub_truth = WirePublisher(self, FingerTruth, 'ethd/finger_truth', qos)
+        self.pub_js = WirePublisher(self, JointState, 'joint_states', self.lockstep)
+        self.pub_truth = WirePublisher(self, FingerTruth, 'ethd/finger_truth', self.lockstep)
         self.pub_clock = (self.create_publisher(Clock, '/clock', clock_qos())
                           if self.lockstep else None)
         self.sub_torque = subscribe(self, JointState, 'ethd/joint_torques', self._on_torque, qos,

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass, field
 import importlib
+import os
 import struct
 import sys
 import time
@@ -115,6 +116,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('--wait-topics', nargs='+', default=[], metavar='TOPIC',
                     help="announce 'ethd_recorder' on /ethd_graph/ready (latched) once each of "
                          'these topics has a matched publisher (the sim can wait for it)')
+    ap.add_argument('--nice', type=int, default=0, metavar='N',
+                    help="lower the recorder's priority by N (0-19): the control loop first")
     ap.add_argument('--drain', type=float, default=0.5, metavar='S',
                     help='after a stop signal, keep taking in-flight messages this long')
     return ap.parse_args(argv)
@@ -232,10 +235,9 @@ class Recorder:
 def main(argv: list[str] | None = None) -> int:
     """Run the recorder until SIGINT/SIGTERM."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.utilities import remove_ros_args
 
-    from ethd_ros.node_main import init_with_stop_flag
+    from ethd_ros.node_main import init_with_stop_flag, make_executor
 
     raw = sys.argv if argv is None else ['record', *argv]
     args = parse_args(remove_ros_args(raw)[1:])
@@ -247,8 +249,13 @@ def main(argv: list[str] | None = None) -> int:
         except (FileExistsError, OSError, ValueError) as exc:
             print(f'record: error: {exc}', file=sys.stderr)
             return 2
-        ex = SingleThreadedExecutor()
-        ex.add_node(node)
+        ex = make_executor()  # EventsExecutor: half the CPU per message; no MessageInfo, so
+        ex.add_node(node)      # 'receive' stamps are taken when the callback runs
+        if args.nice:
+            try:
+                os.nice(args.nice)
+            except OSError as exc:
+                node.get_logger().warning(f'--nice {args.nice} refused ({exc})')
         node.create_timer(0.5, rec.discover)
         node.create_timer(0.05, rec.check_ready)
         node.get_logger().info(f'recording to {args.output}')

@@ -40,7 +40,10 @@ def _modules() -> dict[str, Path]:
 
 
 def _imports(name: str, path: Path, known: set[str]) -> set[str]:
-    """Project modules ``path`` imports, at module level or inside functions."""
+    """Project modules ``path`` imports, at module level or inside functions.
+
+    Imports under ``if TYPE_CHECKING:`` are for annotations only: never run, not counted.
+    """
     found: set[str] = set()
     pkg = name.split('.')[:-1] if not path.name == '__init__.py' else name.split('.')
 
@@ -52,7 +55,13 @@ def _imports(name: str, path: Path, known: set[str]) -> set[str]:
                 found.add(cand)
                 return
 
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    tree = ast.parse(path.read_text(), str(path))
+    typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
+                   and isinstance(block.test, ast.Name) and block.test.id == 'TYPE_CHECKING'
+                   for stmt in block.body for n in ast.walk(stmt)}
+    for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
         if isinstance(node, ast.Import):
             for a in node.names:
                 add(a.name)

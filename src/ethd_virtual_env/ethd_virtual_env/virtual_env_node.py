@@ -72,7 +72,7 @@ class VirtualEnvNode(Node):
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
         qos = stream_qos(self.lockstep)
-        self.pub = WirePublisher(self, ContactState, 'ethd/contact', qos)
+        self.pub = WirePublisher(self, ContactState, 'ethd/contact', self.lockstep)
         self.ticks = TickInputs(self, p, self._on_tick, {'finger': (FingerState, 'ethd/finger')})
         self.seq = 0
         self._marker_due: tuple[int, tuple[float, float], tuple[float, float]] | None = None
