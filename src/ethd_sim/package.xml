@@ -21,6 +21,7 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <exec_depend>ethd_ros</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>
 

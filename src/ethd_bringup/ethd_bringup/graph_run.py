@@ -92,7 +92,8 @@ def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = 
 
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
                 env: dict[str, str] | None = None, namespace: str = '',
-                deployment: str = 'separate') -> list[NodeProcess]:
+                deployment: str = 'separate', recorder_nice: int = 0,
+                local_bus: bool = True) -> list[NodeProcess]:
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
 
@@ -102,16 +103,20 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     :param deployment: 'separate' (a process per node), 'composed' (the four processing
         nodes in one process with the in-process bus) or 'auto' (composed below 6 cores);
         must be the one given to :func:`prepare`.
+    :param recorder_nice: lower the recorder's priority by this much (the loop first).
+    :param local_bus: composed: hand messages between the nodes over in-process.
     """
     args = [*ros_args(namespace), '--params-file', str(d / 'params.yaml')]
     logs = d / 'logs'
     procs: list[NodeProcess] = []
     try:
         if record:
-            procs.append(start(*RECORDER, recorder_args(d, timing, storage, namespace), logs,
-                               env))
+            nice = ['--nice', str(recorder_nice)] if recorder_nice else []
+            procs.append(start(*RECORDER, nice + recorder_args(d, timing, storage, namespace),
+                               logs, env))
         if resolve_deployment(deployment) == 'composed':
-            procs.append(start(*COMPOSED, args, logs, env))
+            procs.append(start(*COMPOSED, ([] if local_bus else ['--no-local-bus']) + args,
+                               logs, env))
         else:
             procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH]
         procs.append(start(*SIM, args, logs, env))

@@ -70,3 +70,19 @@ def test_lockstep_gate_never_supersedes():
     assert g.pop(0.1) == [] and g.waiting == 2
     (t1, t2) = g.pop(0.6)
     assert (t1.stamp, t1.missing, t2.stamp, t2.missing) == (1000, ('finger',), 2000, ())
+
+
+def test_latency_stats_quantiles_and_windows():
+    from ethd_ros.latency import BIN, LatencyStats
+    s = LatencyStats()
+    for i in range(100):
+        s.add(0.001 if i < 99 else 0.010)   # 99 x 1 ms, one 10 ms outlier
+    s.add(-1.0)                              # a foreign clock: ignored
+    s.add(float('nan'))
+    w = s.window()
+    assert w['n'] == 100 and w['max_ms'] == pytest.approx(10.0)
+    assert 1.0 <= w['p50_ms'] <= 1.0 + BIN * 1e3 + 1e-9
+    assert 1.0 <= w['p99_ms'] <= 1.0 + BIN * 1e3 + 1e-9
+    assert s.window()['n'] == 0 and s.overall()['n'] == 100
+    s.add(5.0)                               # beyond the last bin: counted there
+    assert s.overall()['max_ms'] == pytest.approx(5000.0)

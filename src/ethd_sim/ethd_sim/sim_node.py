@@ -21,6 +21,7 @@ import threading
 import time
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -29,6 +30,7 @@ from sensor_msgs.msg import JointState
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_msgs.msg import FingerTruth
+from ethd_ros.latency import LatencyStats
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import clock_qos, stream_qos
@@ -93,6 +95,10 @@ class SimNode(Node):
             self, [n.strip() for n in self.params['wait_for_nodes'].split(',')])
         self._wait_timer = self.create_timer(0.05, self._wait_and_start)
         self._loop: threading.Thread | None = None
+        self.latency = LatencyStats()  # real time: sample stamp -> torque arrival
+        if not self.lockstep:
+            self.pub_diag = self.create_publisher(DiagnosticArray, 'diagnostics', 10)
+            self.create_timer(1.0, self._diagnostics)
         self.get_logger().info(
             f"scenario '{self.scn.name}' ({self.scn.duration:g} s), timing "
             f"{self.params['timing']}")
@@ -113,6 +119,8 @@ class SimNode(Node):
         if not self.lockstep:
             self._torque = tau or (0.0, 0.0)
             self._torque_wall = time.monotonic()
+            self.latency.add((self.get_clock().now().nanoseconds - to_ns(msg.header.stamp))
+                             * 1e-9)
             return
         if self.done or not self._started:
             return
@@ -146,9 +154,9 @@ class SimNode(Node):
                 return
             self._started = True
             self.get_logger().info('graph connected: starting')
-            self._t0 = time.monotonic()
-            self._publish()
-            if not self.lockstep:
+            if self.lockstep:
+                self._publish()
+            else:  # step 0 and the rest from the loop's thread, on its deadlines
                 self._loop = threading.Thread(target=self._realtime_loop, name='ethd_sim_loop',
                                               daemon=True)
                 self._loop.start()
@@ -164,8 +172,9 @@ class SimNode(Node):
     # --- realtime -----------------------------------------------------------------------------
     def _realtime_loop(self) -> None:
         """One step per period, at absolute deadlines; late by > 10 periods: the time is lost."""
-        deadline = self._t0
+        deadline = time.monotonic()
         try:
+            self._publish()
             while not self.done and self.context.ok():
                 deadline += self.dt
                 delay = deadline - time.monotonic()
@@ -200,8 +209,29 @@ class SimNode(Node):
         self.done = True
         self.get_logger().info(f"scenario '{self.scn.name}' done after {self.k} steps "
                                f'({self.retries} re-sent, {self.bad_torques} bad torques)')
+        if not self.lockstep:
+            s = self.latency.overall()
+            self.get_logger().info(
+                f"torque latency over the run: n {s['n']}, p50 {s['p50_ms']:.2f} ms, p99 "
+                f"{s['p99_ms']:.2f} ms, max {s['max_ms']:.2f} ms; {self.overruns} periods lost")
         if self.params['exit_when_done']:
             self.context.try_shutdown()
+
+    def _diagnostics(self) -> None:
+        """Once a second on ``diagnostics``: the loop's torque latency and lost periods."""
+        if not self._started or self.done:
+            return
+        w = self.latency.window()
+        level = DiagnosticStatus.OK if w['n'] and w['p99_ms'] < 2.0 else DiagnosticStatus.WARN
+        values = {**{k: f'{v:.3f}' if isinstance(v, float) else str(v) for k, v in w.items()},
+                  'periods_lost': str(self.overruns), 'bad_torques': str(self.bad_torques)}
+        status = DiagnosticStatus(
+            level=level, name=f'{self.get_fully_qualified_name()}: loop', hardware_id='ethd_sim',
+            message=f"torque latency p99 {w['p99_ms']:.2f} ms over the last second",
+            values=[KeyValue(key=k, value=v) for k, v in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(msg)
 
     def _publish(self) -> None:
         o = self.out

@@ -1,161 +1,255 @@
 """
-Real-time benchmark: ``fig12_smooth`` through the graph on the wall clock, measured from its bag.
+Real-time benchmark: ``fig12_smooth`` on the wall clock through the graph, measured from its bag.
 
-Prints the controller's achieved rate, its period jitter (p50/p99/max of |period - 1 ms|), the
-sensor-to-torque latency (a scan's sampling time to the recorder's reception of the first torque
-computed after the estimate that fused it), samples lost per topic (against the nominal rate and
-by ``seq`` gaps) and CPU per node (from /proc). Then the same for a bare rclpy 1 kHz timer in one
-idle process, the floor any rclpy node on this machine starts from.
+Each configuration (deployment, executor, scheduling) runs the same scenario for ``duration``
+s with the recorder recording every topic, then stays up idle for a few seconds. Measured:
+
+- from the bag (:mod:`ethd_analysis.realtime`): controller ticks per second, period error,
+  fresh ticks, scan -> torque latency (recorder reception), topic rates and ``seq`` gaps;
+- from the sim's own log: the torque latency the drive sees (sample stamp -> torque arrival);
+- from /proc: CPU of every process while the loop runs (also per 1 kHz tick, in us) and while
+  the graph is idle, and resident memory.
+
+The baseline is the first design measured in the same run (a process per node, rclpy's
+SingleThreadedExecutor, normal priority); ratios are candidate / baseline.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+import math
 import os
 from pathlib import Path
+import re
 import tempfile
 import time
 from typing import Any
 
-import numpy as np
+from ethd_analysis.realtime import analyse_timing, read_timing
 
-NOMINAL = {'/ethd/proximity': 300.0, '/ethd/finger': 1000.0, '/ethd/contact': 1000.0,
-           '/ethd/controller_state': 1000.0, '/ethd/joint_torques': 1000.0,
-           '/joint_states': 1000.0, '/ethd/finger_truth': 1000.0}
+IDLE_S = 3.0  # s of idle graph measured after the scenario
 
 
-def _cpu_seconds(pid: int) -> float:
+@dataclass(frozen=True)
+class Config:
+    """One way of running the real-time graph."""
+
+    name: str
+    deployment: str                         # 'separate' or 'composed'
+    env: dict[str, str] = field(default_factory=dict)
+    recorder_nice: int = 0
+    local_bus: bool = True
+
+    def describe(self) -> str:
+        """One line."""
+        ex = self.env.get('ETHD_EXECUTOR', 'events')
+        prio = self.env.get('ETHD_RT_PRIORITY', '0')
+        return (f'{self.deployment}, {ex} executor' + (f', SCHED_FIFO {prio}' if prio != '0'
+                                                        else '')
+                + ('' if self.local_bus or self.deployment != 'composed' else ', no local bus')
+                + (f', recorder nice {self.recorder_nice}' if self.recorder_nice else ''))
+
+
+BASELINE = Config('baseline', 'separate', {'ETHD_EXECUTOR': 'single'})
+CANDIDATE = Config('candidate', 'composed', {'ETHD_RT_PRIORITY': '20'}, recorder_nice=5)
+#: One lever at a time, from the baseline to the candidate (``ethd bench --realtime --levers``).
+LEVERS = (
+    BASELINE,
+    Config('events', 'separate'),
+    Config('composed_dds', 'composed', local_bus=False),
+    Config('composed', 'composed'),
+    Config('composed_fifo', 'composed', {'ETHD_RT_PRIORITY': '20'}),
+    CANDIDATE,
+)
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process (its threads included), s."""
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def _pct(x: np.ndarray, q: float) -> float:
-    return float(np.percentile(x, q)) if len(x) else float('nan')
+def rss_mb(pid: int) -> float:
+    """Resident memory of a process, MB."""
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1]) / 1024
+    return math.nan
 
 
-def analyse(bag: Path) -> dict[str, Any]:
-    """Rates, jitter, latency and losses from a real-time bag."""
-    from rosbags.highlevel import AnyReader
-
-    from ethd_bag.typestore import typestore
-    rx: dict[str, list[int]] = {}
-    stamps: dict[str, list[int]] = {}
-    seqs: dict[str, list[int]] = {}
-    finger: list[tuple[int, int, float]] = []
-    with AnyReader([bag], default_typestore=typestore()) as r:
-        for c, ts, raw in r.messages():
-            if c.topic not in NOMINAL:
-                continue
-            m = r.deserialize(raw, c.msgtype)
-            st = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
-            rx.setdefault(c.topic, []).append(ts)
-            stamps.setdefault(c.topic, []).append(st)
-            if hasattr(m, 'seq'):
-                seqs.setdefault(c.topic, []).append(m.seq)
-            if c.topic == '/ethd/finger' and m.valid:
-                finger.append((ts, st, m.measurement_age))
-    out: dict[str, Any] = {}
-    ctl = np.array(stamps.get('/ethd/controller_state', []), dtype=np.int64)
-    if len(ctl) > 2:
-        dur = (ctl[-1] - ctl[0]) * 1e-9
-        per = np.diff(ctl) * 1e-9
-        err = np.abs(per - 1e-3)
-        out['controller_rate_hz'] = (len(ctl) - 1) / dur
-        out['period_error_ms'] = {'p50': _pct(err, 50) * 1e3, 'p99': _pct(err, 99) * 1e3,
-                                  'max': float(err.max()) * 1e3}
-    # sensor-to-torque latency
-    tau_stamp = np.array(stamps.get('/ethd/joint_torques', []), dtype=np.int64)
-    tau_rx = np.array(rx.get('/ethd/joint_torques', []), dtype=np.int64)
-    order = np.argsort(tau_stamp)
-    tau_stamp, tau_rx = tau_stamp[order], tau_rx[order]
-    lat = []
-    seen_scans: set[int] = set()
-    for f_rx, f_st, age in finger:
-        scan_t = int(round(f_st - age * 1e9))
-        if scan_t in seen_scans or not np.isfinite(age):
-            continue
-        seen_scans.add(scan_t)
-        i = np.searchsorted(tau_stamp, f_rx)
-        if i < len(tau_stamp):
-            lat.append((tau_rx[i] - scan_t) * 1e-9)
-    la = np.array(lat)
-    out['sensor_to_torque_latency_ms'] = {'p50': _pct(la, 50) * 1e3, 'p99': _pct(la, 99) * 1e3,
-                                          'n': len(la)}
-    span = (max(max(v) for v in rx.values()) - min(min(v) for v in rx.values())) * 1e-9
-    lost = {}
-    for topic, rate in NOMINAL.items():
-        n = len(rx.get(topic, []))
-        s = np.array(seqs.get(topic, []), dtype=np.int64)
-        gaps = int(np.sum(np.maximum(np.diff(np.sort(s)) - 1, 0))) if len(s) > 1 else 0
-        lost[topic] = {'received': n, 'nominal': int(rate * span), 'seq_gaps': gaps,
-                       'achieved_hz': n / span if span > 0 else float('nan')}
-    out['per_topic'] = lost
-    return out
+_LATENCY = re.compile(r'torque latency over the run: n (\d+), p50 ([\d.]+) ms, p99 ([\d.]+) ms, '
+                      r'max ([\d.]+) ms; (\d+) periods lost')
 
 
-def timer_floor(seconds: float = 2.0) -> dict[str, float]:
-    """A bare 1 kHz rclpy timer in this (idle) process: achieved rate and period error."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node('ethd_bench_timer', context=ctx)
-    ticks: list[float] = []
-    node.create_timer(1e-3, lambda: ticks.append(time.monotonic()))
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.01)
-    node.destroy_node()
-    rclpy.try_shutdown(context=ctx)
-    per = np.diff(ticks)
-    err = np.abs(per - 1e-3)
-    return {'rate_hz': (len(ticks) - 1) / (ticks[-1] - ticks[0]),
-            'period_error_p50_ms': _pct(err, 50) * 1e3, 'period_error_p99_ms': _pct(err, 99) * 1e3}
+def sim_latency(log_text: str) -> dict[str, float]:
+    """The sim's own latency summary (last run in the log), or {} when absent."""
+    found = _LATENCY.findall(log_text)
+    if not found:
+        return {}
+    n, p50, p99, mx, lost = found[-1]
+    return {'n': int(n), 'p50': float(p50), 'p99': float(p99), 'max': float(mx),
+            'periods_lost': int(lost)}
 
 
-def bench_realtime(scenario: str = 'fig12_smooth', composed: bool = False) -> dict[str, Any]:
+def _wait_log(proc: Any, text: str, deadline: float, what: str) -> None:
+    from ethd_bringup.graph_run import GraphError
+    while text not in proc.tail(40):
+        if time.monotonic() > deadline or proc.proc.poll() is not None:
+            raise GraphError(f'{what}: {proc.tail(3)}')
+        time.sleep(0.02)
+
+
+def run_config(cfg: Config, duration: float, out: Path, progress: Any = None
+               ) -> dict[str, Any]:
     """
-    Run the real-time graph once and measure it.
+    Run the real-time graph once in ``cfg`` and measure it.
 
-    :param composed: the five nodes in one process (``ethd_tools composed``) instead of five.
+    :param progress: a tqdm bar advanced by the simulated seconds.
     """
-    from ethd_bringup.graph_run import GraphError, prepare, recorder_args, start_graph
-    from ethd_bringup.process import start, stop_all
-    out = Path(tempfile.mkdtemp(prefix='ethd_rt_'))
-    scn, d = prepare(scenario, out, 'realtime')
-    if composed:
-        procs = [start('ethd_tools', 'record', recorder_args(d, 'realtime'), d / 'logs'),
-                 start('ethd_tools', 'composed',
-                       ['--ros-args', '--params-file', str(d / 'params.yaml')], d / 'logs')]
-    else:
-        procs = start_graph(d, 'realtime')
+    from ethd_bringup.graph_run import prepare, start_graph
+    from ethd_bringup.process import stop_all
+    scn, d = prepare('fig12_smooth', out / cfg.name, 'realtime', [f'duration={duration}'],
+                     {'ethd_sim': {'exit_when_done': False}}, deployment=cfg.deployment)
+    env = {**os.environ, **cfg.env}
+    procs = start_graph(d, 'realtime', env=env, deployment=cfg.deployment,
+                        recorder_nice=cfg.recorder_nice, local_bus=cfg.local_bus)
     sim = procs[-1]
-    cpu: dict[str, float] = {}
+    res: dict[str, Any] = {'config': cfg.describe()}
     try:
-        deadline = time.monotonic() + 60 + 3 * scn.duration
-        while 'graph connected' not in sim.tail(20):
-            if time.monotonic() > deadline or sim.proc.poll() is not None:
-                raise GraphError(f'real-time graph did not start: {sim.tail(3)}')
-            time.sleep(0.05)
-        c0 = {p.name: _cpu_seconds(p.proc.pid) for p in procs}
+        deadline = time.monotonic() + 90 + 2 * scn.duration
+        _wait_log(sim, 'graph connected', deadline, 'real-time graph did not start')
+        time.sleep(0.5)
+        c0 = {p.name: cpu_seconds(p.proc.pid) for p in procs}
         w0 = time.monotonic()
-        time.sleep(0.8 * scn.duration)  # CPU over most of the run, every process alive
+        done = 0.0
+        while 'done after' not in sim.tail(8):
+            if time.monotonic() > deadline or sim.proc.poll() is not None:
+                raise TimeoutError(f'real-time run did not finish: {sim.tail(3)}')
+            time.sleep(0.1)
+            if progress is not None:
+                now = min(time.monotonic() - w0, scn.duration)
+                progress.update(now - done)
+                done = now
         w1 = time.monotonic()
-        cpu = {p.name: 100.0 * (_cpu_seconds(p.proc.pid) - c0[p.name]) / (w1 - w0)
-               for p in procs if p.proc.poll() is None}
-        while sim.proc.poll() is None and 'done after' not in sim.tail(5):
-            if time.monotonic() > deadline:
-                raise GraphError('real-time run did not finish')
-            time.sleep(0.05)
-        time.sleep(0.3)
+        c1 = {p.name: cpu_seconds(p.proc.pid) for p in procs}
+        time.sleep(0.5)  # the last messages; then the graph is idle (the sim stays up)
+        c2 = {p.name: cpu_seconds(p.proc.pid) for p in procs}
+        time.sleep(IDLE_S)
+        c3 = {p.name: cpu_seconds(p.proc.pid) for p in procs}
+        res['rss_mb'] = {p.name: round(rss_mb(p.proc.pid), 1) for p in procs}
+        if progress is not None:
+            progress.update(scn.duration - done)
     finally:
         stop_all(procs)
-    res = analyse(d / 'bag')
-    res['cpu_percent_per_node'] = cpu
+    cpu = {n: 100.0 * (c1[n] - c0[n]) / (w1 - w0) for n in c0}
+    res['cpu_percent'] = {n: round(v, 1) for n, v in cpu.items()}
+    res['cpu_percent_total'] = round(sum(cpu.values()), 1)
+    res['cpu_us_per_tick'] = {n: round(v / 100 * 1e6 / 1000.0, 1) for n, v in cpu.items()}
+    idle = {n: 100.0 * (c3[n] - c2[n]) / IDLE_S for n in c2}
+    res['idle_cpu_percent'] = {n: round(v, 1) for n, v in idle.items()}
+    res['idle_cpu_percent_total'] = round(sum(idle.values()), 1)
+    res['sim_torque_latency_ms'] = sim_latency(sim.log.read_text(errors='replace'))
+    res.update(analyse_timing(read_timing(d / 'bag'), window=(0.0, scn.duration)))
     res['bag'] = str(d / 'bag')
-    res['cores'] = os.cpu_count()
-    res['processes'] = 'recorder + one process with the five nodes' if composed else \
-        'recorder + five node processes'
-    res['bare_rclpy_1khz_timer'] = timer_floor()
     return res
+
+
+def lockstep_speed(deployment: str, out: Path) -> dict[str, float]:
+    """Wall time of fig12_smooth in lockstep (from the sim's start to its end) and per sim s."""
+    from ethd_bringup.graph_run import prepare, start_graph
+    from ethd_bringup.process import stop_all
+    scn, d = prepare('fig12_smooth', out / f'lockstep_{deployment}', 'lockstep',
+                     deployment=deployment)
+    procs = start_graph(d, 'lockstep', deployment=deployment)
+    sim = procs[-1]
+    try:
+        deadline = time.monotonic() + 120 + 40 * scn.duration
+        _wait_log(sim, 'graph connected', deadline, 'lockstep graph did not start')
+        t0 = time.monotonic()
+        while sim.proc.poll() is None:
+            if time.monotonic() > deadline:
+                raise TimeoutError('lockstep run did not finish')
+            time.sleep(0.02)
+        wall = time.monotonic() - t0
+    finally:
+        stop_all(procs)
+    return {'wall_s': round(wall, 2), 'realtime_factor': round(scn.duration / wall, 2)}
+
+
+ROWS = (
+    ('controller ticks per second', lambda r: r.get('controller_rate_hz'), '{:.0f}'),
+    ('period error p50 / p99 / max (ms)', lambda r: _three(r.get('period_error_ms')), '{}'),
+    ('receive-time period error p50 / p99 / max (ms)',
+     lambda r: _three(r.get('receive_period_error_ms')), '{}'),
+    ('fresh ticks while the scenario runs (%)', lambda r: r.get('fresh_ticks_percent'),
+     '{:.2f}'),
+    ('torque latency at the sim p50 / p99 / max (ms)',
+     lambda r: _three(r.get('sim_torque_latency_ms')), '{}'),
+    ('scan -> torque latency at the recorder p50 / p99 / max (ms)',
+     lambda r: _three(r.get('sensor_to_torque_latency_ms')), '{}'),
+    ('joint_states / proximity rates (Hz)', lambda r: '{:.0f} / {:.0f}'.format(
+        r['per_topic']['joint_states']['achieved_hz'],
+        r['per_topic']['ethd/proximity']['achieved_hz']) if 'per_topic' in r else None, '{}'),
+    ('messages the recorder missed (seq gaps)', lambda r: sum(
+        t['seq_gaps'] for t in r['per_topic'].values()) if 'per_topic' in r else None, '{}'),
+    ('CPU while running, all processes (% of a core)', lambda r: r.get('cpu_percent_total'),
+     '{:.0f}'),
+    ('CPU of the idle graph (% of a core)', lambda r: r.get('idle_cpu_percent_total'),
+     '{:.1f}'),
+)
+
+
+def _three(d: dict[str, float] | None) -> str | None:
+    if not d:
+        return None
+    return ' / '.join(f'{d[k]:.2f}' for k in ('p50', 'p99', 'max'))
+
+
+def table(results: dict[str, dict[str, Any]]) -> str:
+    """Markdown: one row per figure, one column per configuration."""
+    names = list(results)
+    lines = ['| | ' + ' | '.join(f'{n} ({results[n].get("config", "")})' for n in names)
+             + ' |', '|---|' + '---|' * len(names)]
+    for label, get, fmt in ROWS:
+        cells = []
+        for n in names:
+            try:
+                v = get(results[n])
+            except (KeyError, TypeError):
+                v = None
+            cells.append('-' if v is None else fmt.format(v))
+        lines.append(f'| {label} | ' + ' | '.join(cells) + ' |')
+    return '\n'.join(lines)
+
+
+def bench_realtime(duration: float = 30.0, levers: bool = False,
+                   lockstep: bool = True, out: Path | None = None) -> dict[str, Any]:
+    """
+    Measure the baseline and the candidate (or every lever) in one run.
+
+    :return: per configuration its figures; 'ratios' (candidate / baseline) of the main ones;
+        'lockstep' speeds; 'table' (Markdown).
+    """
+    from tqdm import tqdm
+    out = out or Path(tempfile.mkdtemp(prefix='ethd_bench_rt_'))
+    configs = LEVERS if levers else (BASELINE, CANDIDATE)
+    results: dict[str, Any] = {}
+    with tqdm(total=duration * len(configs), unit='sim s', desc='real-time runs',
+              bar_format='{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]'
+              ) as bar:
+        for cfg in configs:
+            bar.set_postfix_str(cfg.name)
+            results[cfg.name] = run_config(cfg, duration, out, bar)
+    base, cand = results[BASELINE.name], results[configs[-1].name]
+    ratios = {}
+    for key in ('controller_rate_hz', 'fresh_ticks_percent', 'cpu_percent_total',
+                'idle_cpu_percent_total'):
+        if base.get(key) and cand.get(key) is not None:
+            ratios[key] = round(cand[key] / base[key], 2)
+    report: dict[str, Any] = {'cores': os.cpu_count(), 'duration_s': duration,
+                              'configs': results, 'ratios_candidate_to_baseline': ratios}
+    if lockstep:
+        report['lockstep'] = {dep: lockstep_speed(dep, out) for dep in ('separate',
+                                                                        'composed')}
+    report['table'] = table(results)
+    return report

@@ -172,7 +172,13 @@ def _cmd_smoke(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     if args.realtime:
         from ethd_tools.bench_realtime import bench_realtime
-        print(json.dumps(bench_realtime(composed=args.composed), indent=2))
+        report = bench_realtime(args.duration, args.levers)
+        if args.json:
+            Path(args.json).write_text(json.dumps(report, indent=2, default=str) + '\n')
+        print(report['table'])
+        print()
+        print('lockstep fig12_smooth (4.5 s):', json.dumps(report.get('lockstep')))
+        print('candidate / baseline:', json.dumps(report['ratios_candidate_to_baseline']))
         return 0
     from ethd_tools.bench import bench
     print(json.dumps(bench(), indent=2))
@@ -249,8 +255,11 @@ def build_parser() -> argparse.ArgumentParser:
     be = sub.add_parser('bench', help='speed of the headless runner, bags, recorder')
     be.add_argument('--realtime', action='store_true',
                     help='instead: the real-time graph (rate, jitter, latency, losses, CPU)')
-    be.add_argument('--composed', action='store_true',
-                    help='with --realtime: the five nodes in one process')
+    be.add_argument('--duration', type=float, default=30.0, metavar='S',
+                    help='with --realtime: seconds of each real-time run (default 30)')
+    be.add_argument('--levers', action='store_true',
+                    help='with --realtime: every lever one at a time, baseline to candidate')
+    be.add_argument('--json', metavar='FILE', help='with --realtime: also write the report')
     be.set_defaults(func=_cmd_bench)
     return p
 
