@@ -54,7 +54,7 @@ def test_cartesian_stiffness_at_centre_in_paper_range():
 
 
 def test_apparent_mass_allows_paper_tracking():
-    # lag m a / K_x at 10 m/s^2 must stay below the 4.5 mm clearance (DESIGN.md section 3)
+    # lag m a / K_x at 10 m/s^2 must stay below the 4.5 mm clearance
     dev = DeviceParams()
     q = ik(dev.geometry, *WORKSPACE_CENTRE)
     m = apparent_mass(dev, *q)
