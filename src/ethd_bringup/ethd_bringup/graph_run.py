@@ -32,7 +32,14 @@ from ethd_bringup.nodes import (
 )
 from ethd_bringup.process import NodeProcess, start, stop_all
 from ethd_device.errors import EthdError
+from ethd_ros.node_main import PRIORITY_ENV
 from ethd_sim.scenario import load_scenario
+
+
+#: SCHED_FIFO priority of the nodes in real time (``ethd up --realtime``).
+REALTIME_PRIORITY = 20
+#: How much lower the recorder runs in real time (``nice``).
+RECORDER_NICE = 5
 
 
 class GraphError(EthdError):
@@ -92,7 +99,7 @@ def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = 
 
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
                 env: dict[str, str] | None = None, namespace: str = '',
-                deployment: str = 'separate', recorder_nice: int = 0,
+                deployment: str = 'separate', recorder_nice: int | None = None,
                 local_bus: bool = True) -> list[NodeProcess]:
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
@@ -103,9 +110,18 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     :param deployment: 'separate' (a process per node), 'composed' (the four processing
         nodes in one process with the in-process bus) or 'auto' (composed below 6 cores);
         must be the one given to :func:`prepare`.
-    :param recorder_nice: lower the recorder's priority by this much (the loop first).
+    :param recorder_nice: lower the recorder's priority by this much (default: 5 in real
+        time, so the loop comes first; 0 in lockstep).
     :param local_bus: composed: hand messages between the nodes over in-process.
+
+    In real time the nodes ask for SCHED_FIFO priority :data:`REALTIME_PRIORITY` (refused
+    without the right: logged, normal priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``.
     """
+    if timing == 'realtime':
+        import os
+        env = {PRIORITY_ENV: str(REALTIME_PRIORITY), **(env if env is not None else os.environ)}
+    if recorder_nice is None:
+        recorder_nice = RECORDER_NICE if timing == 'realtime' else 0
     args = [*ros_args(namespace), '--params-file', str(d / 'params.yaml')]
     logs = d / 'logs'
     procs: list[NodeProcess] = []

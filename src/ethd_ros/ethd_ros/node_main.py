@@ -8,7 +8,7 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
 - Scheduling: ``ETHD_RT_PRIORITY`` > 0 asks for SCHED_FIFO at that priority, ``ETHD_CPUS``
   (e.g. ``1`` or ``0,1``) for a CPU affinity; a refusal is logged, never fatal. The garbage
   collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
-  stay short.
+  stay short, and the interpreter switches threads every 0.2 ms instead of 5 ms.
 - ``ETHD_PROFILE=/tmp/prof-{pid}.out``: a cProfile of the spin loop, written at the stop.
 - A second SIGINT during teardown (a terminal's Ctrl-C reaches the whole process group, and
   ``ros2 launch`` forwards one more) is ignored: no traceback.
@@ -34,6 +34,8 @@ EXECUTOR_ENV = 'ETHD_EXECUTOR'
 PRIORITY_ENV = 'ETHD_RT_PRIORITY'
 #: Environment variable: comma-separated CPUs the process may run on; unset: all.
 CPUS_ENV = 'ETHD_CPUS'
+#: s, the interpreter's thread switch interval (Python's default, 5 ms, is five periods).
+SWITCH_INTERVAL = 0.0002
 #: Environment variable: write a cProfile of the spin loop to this path (``{pid}`` expands).
 PROFILE_ENV = 'ETHD_PROFILE'
 
@@ -72,6 +74,8 @@ def tune_process(log: Callable[[str], None]) -> None:
             log(f'scheduling: CPUs {cpus}')
     except (ValueError, OSError) as exc:
         log(f'scheduling: {CPUS_ENV}={cpus} refused ({exc}); all CPUs')
+    # a thread waking for its deadline (the sim's loop) waits at most this long for the GIL
+    sys.setswitchinterval(SWITCH_INTERVAL)
     gc.collect()
     gc.freeze()
 

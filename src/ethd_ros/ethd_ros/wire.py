@@ -133,10 +133,16 @@ class WirePublisher:
                 relay[0].destroy_subscription(relay[1])
 
     def publish(self, msg: Any) -> None:
-        """Serialize ``msg`` (a rosbags message of this type) and send it."""
-        self.pub.publish(bytes(self._serialize(msg, self.name)))
+        """
+        Hand ``msg`` (a rosbags message of this type) to the in-process subscribers, then send it.
+
+        In-process first: the chain the message triggers (estimate -> contact -> torque) runs
+        before this DDS write, so the torque, the only output another process waits for, leaves
+        first and the recorder's copies follow.
+        """
         for callback in self._local:
             callback(msg)
+        self.pub.publish(bytes(self._serialize(msg, self.name)))
 
     def get_subscription_count(self) -> int:
         """Matched subscriptions."""

@@ -35,30 +35,36 @@ class Config:
     """One way of running the real-time graph."""
 
     name: str
-    deployment: str                         # 'separate' or 'composed'
-    env: dict[str, str] = field(default_factory=dict)
+    deployment: str                 # 'separate' or 'composed'
+    executor: str = 'events'        # ETHD_EXECUTOR
+    priority: int = 0               # ETHD_RT_PRIORITY (SCHED_FIFO; 0: normal)
     recorder_nice: int = 0
     local_bus: bool = True
 
+    @property
+    def env(self) -> dict[str, str]:
+        """The environment variables of the processes."""
+        return {'ETHD_EXECUTOR': self.executor, 'ETHD_RT_PRIORITY': str(self.priority)}
+
     def describe(self) -> str:
         """One line."""
-        ex = self.env.get('ETHD_EXECUTOR', 'events')
-        prio = self.env.get('ETHD_RT_PRIORITY', '0')
-        return (f'{self.deployment}, {ex} executor' + (f', SCHED_FIFO {prio}' if prio != '0'
-                                                        else '')
+        return (f'{self.deployment}, {self.executor} executor'
+                + (f', SCHED_FIFO {self.priority}' if self.priority else '')
                 + ('' if self.local_bus or self.deployment != 'composed' else ', no local bus')
                 + (f', recorder nice {self.recorder_nice}' if self.recorder_nice else ''))
 
 
-BASELINE = Config('baseline', 'separate', {'ETHD_EXECUTOR': 'single'})
-CANDIDATE = Config('candidate', 'composed', {'ETHD_RT_PRIORITY': '20'}, recorder_nice=5)
+#: The first design: a process per node, rclpy's default executor, normal priority.
+BASELINE = Config('baseline', 'separate', executor='single')
+#: What ``ethd up --realtime`` does on this machine (2 cores: composed).
+CANDIDATE = Config('candidate', 'composed', priority=20, recorder_nice=5)
 #: One lever at a time, from the baseline to the candidate (``ethd bench --realtime --levers``).
 LEVERS = (
     BASELINE,
     Config('events', 'separate'),
     Config('composed_dds', 'composed', local_bus=False),
     Config('composed', 'composed'),
-    Config('composed_fifo', 'composed', {'ETHD_RT_PRIORITY': '20'}),
+    Config('composed_fifo', 'composed', priority=20),
     CANDIDATE,
 )
 
