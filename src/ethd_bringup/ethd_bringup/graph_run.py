@@ -35,7 +35,6 @@ from ethd_device.errors import EthdError
 from ethd_ros.node_main import PRIORITY_ENV
 from ethd_sim.scenario import load_scenario
 
-
 #: SCHED_FIFO priority of the nodes in real time (``ethd up --realtime``).
 REALTIME_PRIORITY = 20
 #: How much lower the recorder runs in real time (``nice``).

@@ -16,7 +16,7 @@ SingleThreadedExecutor, normal priority); ratios are candidate / baseline.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
 import os
 from pathlib import Path
