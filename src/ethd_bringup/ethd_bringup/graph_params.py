@@ -17,6 +17,10 @@ NODES = ('ethd_sim', 'ethd_ring_driver', 'ethd_estimator', 'ethd_virtual_env',
          'ethd_controller')
 
 
+#: s, lockstep_timeout of the nodes in ``ethd up`` lockstep runs.
+LOCKSTEP_TIMEOUT = 5.0
+
+
 def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> dict[str, dict]:
     """
     Parameters of each node for ``scn``.
@@ -30,13 +34,16 @@ def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> di
     c, e = scn.controller, scn.estimator
     rate = 1.0 / scn.physics.dt
     lock = {'timing': timing}
+    # a tick of a lockstep run waits this long for an input before it counts it missing: long
+    # enough that a loaded machine never changes the result, short enough to see a dead node
+    wait = {'lockstep_timeout': LOCKSTEP_TIMEOUT} if timing == 'lockstep' else {}
     ctl: dict[str, Any] = {
         'control_mode': c.mode, 'k_t': list(c.k_t), 'b_t': list(c.b_t), 'k_e': list(c.k_e),
         'b_e': list(c.b_e), 'alpha': c.alpha, 'ring_radius': c.ring_radius,
         'finger_radius': c.finger_radius, 'finger_radius_max': c.finger_radius_max,
         'beta_floor': c.beta_floor, 'torque_limit': c.torque_limit,
         'dx_filter_hz': c.dx_filter_hz, 'stale_timeout': c.stale_timeout,
-        'measurement_timeout': c.measurement_timeout, 'rate': rate, **lock}
+        'measurement_timeout': c.measurement_timeout, 'rate': rate, **lock, **wait}
     return {
         'ethd_sim': {'scenario': str(scenario_file), 'exit_when_done': True, **lock},
         'ethd_ring_driver': {'backend': 'sim', 'noise': scn.sensor_noise, 'seed': scn.seed,
@@ -44,10 +51,10 @@ def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> di
                              **lock},
         'ethd_estimator': {'method': e.method, 'min_sensors': e.min_sensors,
                            'accel_std': e.accel_std, 'meas_std': e.meas_std,
-                           'ring_radius': e.ring_radius, 'rate': rate, **lock},
+                           'ring_radius': e.ring_radius, 'rate': rate, **lock, **wait},
         'ethd_virtual_env': {'scene_file': str(scenario_file),
                              'finger_radius': c.finger_radius,
-                             'ring_radius': c.ring_radius, **lock},
+                             'ring_radius': c.ring_radius, **lock, **wait},
         'ethd_controller': ctl,
     }
 

@@ -94,7 +94,10 @@ def ros():
 
 @pytest.fixture
 def lockstep_graph(ros, tmp_path):
-    _, d = prepare('fig12_smooth', tmp_path, 'lockstep', ['duration=120'], record=False)
+    # a dead node is released after 0.5 s here (ethd up waits longer: load never changes a run)
+    quick = {n: {'lockstep_timeout': 0.5} for n in ('ethd_estimator', 'ethd_virtual_env',
+                                                      'ethd_controller')}
+    _, d = prepare('fig12_smooth', tmp_path, 'lockstep', ['duration=120'], quick, record=False)
     procs = start_graph(d, 'lockstep', record=False)
     obs = Observer('ethd_test_lockstep')
     yield procs, obs
