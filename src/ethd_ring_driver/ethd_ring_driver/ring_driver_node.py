@@ -50,6 +50,10 @@ def node_params() -> list[Param]:
     return specs
 
 
+#: The parameters with the built-in backends' (the node re-reads the registry when it starts).
+PARAMS = node_params()
+
+
 class RingDriverNode(Node):
     """Thin adapter: a backend's scans -> ProximityScan messages."""
 
