@@ -12,7 +12,10 @@ logs/}``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+import contextlib
 from pathlib import Path
+import signal
 import time
 from typing import Any
 
@@ -113,10 +116,14 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
         time, so the loop comes first; 0 in lockstep).
     :param local_bus: composed: hand messages between the nodes over in-process.
 
-    In real time the nodes ask for SCHED_FIFO priority :data:`REALTIME_PRIORITY` (refused
-    without the right: logged, normal priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``.
+    In real time and composed, the two processes of the loop (sim and composed nodes) ask for
+    SCHED_FIFO priority :data:`REALTIME_PRIORITY` (refused without the right: logged, normal
+    priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``. Not when separate: five FIFO
+    processes of equal priority on two cores starve each other's DDS threads (measured: 1 %
+    fresh ticks against 60 % without).
     """
-    if timing == 'realtime':
+    deployment = resolve_deployment(deployment)
+    if timing == 'realtime' and deployment == 'composed':
         import os
         env = {PRIORITY_ENV: str(REALTIME_PRIORITY), **(env if env is not None else os.environ)}
     if recorder_nice is None:
@@ -129,7 +136,7 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
             nice = ['--nice', str(recorder_nice)] if recorder_nice else []
             procs.append(start(*RECORDER, nice + recorder_args(d, timing, storage, namespace),
                                logs, env))
-        if resolve_deployment(deployment) == 'composed':
+        if deployment == 'composed':
             procs.append(start(*COMPOSED, ([] if local_bus else ['--no-local-bus']) + args,
                                logs, env))
         else:
@@ -171,13 +178,34 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
         if sim.proc.returncode != 0:
             raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
         time.sleep(0.3)  # the last step's messages reach the recorder
+    except KeyboardInterrupt:
+        # Ctrl-C: the terminal sent SIGINT to every node too; let them finish and close the bag
+        with _no_sigint():
+            stop_all(procs)
+        raise Interrupted(f'{scn.name}: interrupted; what was recorded is in {d / "bag"}'
+                          ) from None
     finally:
-        codes = stop_all(procs)
+        with _no_sigint():
+            codes = stop_all(procs)
     bad = {n: c for n, c in codes.items() if c != 0}
     if bad:
         raise GraphError('exited badly: ' + ', '.join(
             f'{n} ({c}): {next(p for p in procs if p.name == n).tail(2)}' for n, c in bad.items()))
     return d
+
+
+class Interrupted(EthdError):
+    """A graph run stopped by SIGINT (Ctrl-C); its nodes stopped cleanly."""
+
+
+@contextlib.contextmanager
+def _no_sigint() -> Iterator[None]:
+    """Ignore SIGINT while the nodes stop (a second Ctrl-C must not abandon them)."""
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _check_alive(procs: list[NodeProcess]) -> None:

@@ -270,8 +270,15 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except EthdError as exc:
+        from ethd_bringup.graph_run import Interrupted
+        if isinstance(exc, Interrupted):
+            print(f'ethd {args.cmd}: {exc}', file=sys.stderr)
+            return 130
         print(f'ethd {args.cmd}: error: {exc}', file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f'ethd {args.cmd}: interrupted', file=sys.stderr)
+        return 130
     except (FileExistsError, FileNotFoundError) as exc:
         print(f'ethd {args.cmd}: error: {exc}', file=sys.stderr)
         return 2

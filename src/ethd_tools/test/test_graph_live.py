@@ -231,3 +231,69 @@ def test_serial_backend_node_publishes_only_good_frames(ros, tmp_path):
         os.close(slave)
     log = node.log.read_text()
     assert '1 bad CRC' in log and 'garbage bytes skipped' in log
+
+
+def test_composed_realtime_runs_and_picks_up_a_restarted_sim(ros, tmp_path):
+    """The deployment ``ethd up --realtime`` chooses on 2 cores: the sim killed, restarted."""
+    from ethd_bringup.graph_run import ros_args
+    from ethd_bringup.nodes import SIM
+    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'], record=False,
+                   deployment='composed')
+    procs = start_graph(d, 'realtime', record=False, deployment='composed')
+    assert [p.name for p in procs] == ['composed', 'sim']
+    obs = Observer('ethd_test_composed', ('/ethd/controller_state', '/ethd/finger'))
+    try:
+        def running(start=0):
+            ok = [x for x in obs.states()[start:] if x.status == 0 and abs(x.torque[0]) > 0]
+            return len(ok) >= 200
+        assert obs.spin(60.0, running), f'control never ran: {procs[0].tail(3)}'
+        procs[1].proc.kill()  # the motor driver's place: SIGKILL, no goodbye
+        procs[1].proc.wait()
+        obs.spin(0.5)
+        n = len(obs.states())
+        obs.spin(0.5)
+        assert len(obs.states()) - n <= 5, 'ticks without the sim: the loop is not its clock'
+        procs[1] = start(*SIM, [*ros_args(), '--params-file', str(d / 'params.yaml')],
+                         d / 'logs')
+        n = len(obs.states())
+        assert obs.spin(60.0, lambda: running(n)), f'not resumed: {procs[0].tail(3)}'
+        assert procs[0].proc.poll() is None, 'the composed nodes died with the sim'
+    finally:
+        obs.node.destroy_node()
+        codes = stop_all(procs)
+    assert set(codes.values()) == {0}, codes
+
+
+def test_ctrl_c_to_the_process_group_stops_ethd_up_cleanly(tmp_path):
+    """A terminal's Ctrl-C: SIGINT to every process at once, then the bag is readable."""
+    import os
+    import subprocess
+    import sys
+
+    from ethd_bag.bag_read import bag_info
+    out = tmp_path / 'runs'
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'ethd_tools.cli', 'up', 'fig12_smooth', '--realtime',
+         '--out', str(out), '--set', 'duration=60'], start_new_session=True,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    logs = out / 'fig12_smooth' / 'logs'
+    try:
+        deadline = time.monotonic() + 90
+        while not ((logs / 'sim.log').exists()
+                   and 'graph connected' in (logs / 'sim.log').read_text()):
+            assert time.monotonic() < deadline and proc.poll() is None, 'graph did not start'
+            time.sleep(0.1)
+        time.sleep(2.0)
+        os.killpg(proc.pid, signal.SIGINT)   # the whole group, as a terminal does
+        time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGINT)   # and a second Ctrl-C during the teardown
+        output, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert 'Traceback' not in output, output
+    for log in logs.glob('*.log'):
+        text = log.read_text(errors='replace')
+        assert 'Traceback' not in text, (log.name, text[-2000:])
+    duration, topics = bag_info(out / 'fig12_smooth' / 'bag')
+    assert duration > 1.0 and topics['/ethd/controller_state'][1] > 1000
