@@ -10,8 +10,9 @@ scan for the ring driver). From these:
 - ``period_error_ms``: |stamp period - 1 ms| (p50, p99, max), and the same of the receive times
   (``receive_period_error_ms``: the jitter a motor driver would see);
 - ``fresh_ticks_percent``: ticks with status OK among the ticks while the scenario ran;
-- ``sensor_to_torque_latency_ms``: from a scan's sampling stamp to the reception of the first
-  torque computed from an estimate that fused it (p50, p99, max);
+- ``sensor_to_torque_latency_ms``: from the scan to the first torque computed from an
+  estimate that fused it (p50, p99, max), both as the recorder received them (the scan's time
+  as the reception of its step's joint state): the recorder's own lag cancels out;
 - ``chain_latency_ms``: from a step's joint-state stamp to the reception of its torque;
 - per topic: messages received, achieved rate, ``seq`` gaps (messages the recorder missed).
 """
@@ -139,9 +140,19 @@ def analyse_timing(data: dict[str, dict[str, np.ndarray]],
             f_first = np.array([f for f, _ in pairs], dtype=np.int64)
             scans = np.array([s for _, s in pairs], dtype=np.int64)
             got = _first_at_or_after(tau_st, tau_rx, f_first)
-            lat = (got - scans) * 1e-9
-            out['sensor_to_torque_latency_ms'] = {**_spread(lat[np.isfinite(lat)]),
-                                                  'n': int(np.isfinite(lat).sum())}
+            exact = _first_at_or_after(tau_st, tau_st.astype(float), f_first) == f_first
+            # the scan's sample time as the recorder saw it: the reception of the joint state
+            # of the scan's step (same stamp); the recorder's own lag cancels in the difference
+            js = data.get('joint_states')
+            if js is not None and len(js['stamp']):
+                jo = np.argsort(js['stamp'], kind='stable')
+                js_st, js_rx = js['stamp'][jo], js['rx'][jo].astype(float)
+                near = _first_at_or_after(js_st, js_st.astype(float), scans)
+                seen = _first_at_or_after(js_st, js_rx, scans)
+                ok = exact & (np.abs(near - scans) < 20_000)   # the scan's step was recorded
+                lat = (got - seen)[ok] * 1e-9
+                out['sensor_to_torque_latency_ms'] = {**_spread(lat[np.isfinite(lat)]),
+                                                      'n': int(np.isfinite(lat).sum())}
     per_topic = {}
     rx_all = np.concatenate([d['rx'] for d in data.values() if len(d['rx'])])
     rx_span = (rx_all.max() - rx_all.min()) * 1e-9 if len(rx_all) else math.nan

@@ -191,7 +191,7 @@ ROWS = (
      '{:.2f}'),
     ('torque latency at the sim p50 / p99 / max (ms)',
      lambda r: _three(r.get('sim_torque_latency_ms')), '{}'),
-    ('scan -> torque latency at the recorder p50 / p99 / max (ms)',
+    ('scan -> torque latency, recorder receptions p50 / p99 / max (ms)',
      lambda r: _three(r.get('sensor_to_torque_latency_ms')), '{}'),
     ('joint_states / proximity rates (Hz)', lambda r: '{:.0f} / {:.0f}'.format(
         r['per_topic']['joint_states']['achieved_hz'],
@@ -259,3 +259,81 @@ def bench_realtime(duration: float = 30.0, levers: bool = False,
                                                                         'composed')}
     report['table'] = table(results)
     return report
+
+
+def soak(minutes: float = 10.0, out: Path | None = None, cfg: Config = CANDIDATE,
+         report: Any = print) -> dict[str, Any]:
+    """
+    Run the real-time graph for ``minutes`` and report it minute by minute.
+
+    Every minute, live: CPU and memory per process; at the end every figure of :data:`ROWS`
+    per minute, from the bag, and the memory growth.
+
+    :param report: called with each line of the live report.
+    """
+    from tqdm import tqdm
+
+    from ethd_bringup.graph_run import prepare, start_graph
+    from ethd_bringup.process import stop_all
+    out = out or Path(tempfile.mkdtemp(prefix='ethd_soak_'))
+    duration = minutes * 60.0
+    scn, d = prepare('fig12_smooth', out, 'realtime', [f'duration={duration}'],
+                     {'ethd_sim': {'exit_when_done': False}}, deployment=cfg.deployment)
+    procs = start_graph(d, 'realtime', env={**os.environ, **cfg.env},
+                        deployment=cfg.deployment, recorder_nice=cfg.recorder_nice)
+    sim = procs[-1]
+    live: list[dict[str, Any]] = []
+    try:
+        deadline = time.monotonic() + 90 + 2 * duration
+        _wait_log(sim, 'graph connected', deadline, 'real-time graph did not start')
+        t_start = time.monotonic()
+        c_prev = {p.name: cpu_seconds(p.proc.pid) for p in procs}
+        w_prev = t_start
+        with tqdm(total=duration, unit='s', desc='soak', mininterval=1.0,
+                  bar_format='{l_bar}{bar}| {n:.0f}/{total:.0f} s [{elapsed}<{remaining}]'
+                  ) as bar:
+            minute = 1
+            while 'done after' not in sim.tail(8):
+                if time.monotonic() > deadline or any(p.proc.poll() is not None
+                                                      for p in procs):
+                    raise TimeoutError(f'soak stopped: {sim.tail(3)}')
+                time.sleep(0.5)
+                now = time.monotonic()
+                bar.update(min(now - t_start, duration) - bar.n)
+                if now - t_start >= 60.0 * minute:
+                    c = {p.name: cpu_seconds(p.proc.pid) for p in procs}
+                    row = {'minute': minute,
+                           'cpu_percent': {n: round(100 * (c[n] - c_prev[n]) / (now - w_prev),
+                                                    1) for n in c},
+                           'rss_mb': {p.name: round(rss_mb(p.proc.pid), 1) for p in procs}}
+                    live.append(row)
+                    bar.write(f"minute {minute}: CPU % {row['cpu_percent']}, RSS MB "
+                              f"{row['rss_mb']}")
+                    c_prev, w_prev, minute = c, now, minute + 1
+        time.sleep(0.5)
+    finally:
+        stop_all(procs)
+    report('reading the bag back (a few minutes for a 10-minute run) ...')
+    data = read_timing(d / 'bag')
+    per_minute = []
+    t0 = min(int(v['stamp'].min()) for v in data.values() if len(v['stamp']))
+    for m in range(int(math.ceil(duration / 60.0))):
+        lo, hi = t0 + int(m * 60e9), t0 + int((m + 1) * 60e9)
+        part = {t: {k: (a[(v['stamp'] >= lo) & (v['stamp'] < hi)] if len(a) == len(v['stamp'])
+                        else a) for k, a in v.items()} for t, v in data.items()}
+        r = analyse_timing(part)
+        r['minute'] = m + 1
+        if m < len(live):
+            r['cpu_percent_total'] = round(sum(live[m]['cpu_percent'].values()), 1)
+        per_minute.append(r)
+    rss0 = live[0]['rss_mb'] if live else {}
+    rss1 = live[-1]['rss_mb'] if live else {}
+    res = {'config': cfg.describe(), 'minutes': minutes, 'live': live,
+           'per_minute': per_minute,
+           'rss_growth_mb': {n: round(rss1[n] - rss0[n], 1) for n in rss0 if n in rss1},
+           'sim_torque_latency_ms': sim_latency(sim.log.read_text(errors='replace')),
+           'whole_run': analyse_timing(data, window=(0.0, duration)), 'bag': str(d / 'bag')}
+    res['table'] = table({f"min {r['minute']}": r for r in per_minute}
+                         | {'whole run': {**res['whole_run'],
+                                          'sim_torque_latency_ms': res['sim_torque_latency_ms']}})
+    return res

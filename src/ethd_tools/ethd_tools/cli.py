@@ -185,6 +185,17 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_soak(args: argparse.Namespace) -> int:
+    from ethd_tools.bench_realtime import soak
+    res = soak(args.minutes, Path(args.out) if args.out else None)
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2, default=str) + '\n')
+    print(res['table'])
+    print()
+    print('resident memory growth, first to last minute (MB):', json.dumps(res['rss_growth_mb']))
+    return 0
+
+
 def _deployment_arg(p: argparse.ArgumentParser) -> None:
     from ethd_bringup.nodes import DEPLOYMENTS, SEPARATE_MIN_CORES
     p.add_argument('--deployment', choices=DEPLOYMENTS, default='auto',
@@ -261,6 +272,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help='with --realtime: every lever one at a time, baseline to candidate')
     be.add_argument('--json', metavar='FILE', help='with --realtime: also write the report')
     be.set_defaults(func=_cmd_bench)
+    so = sub.add_parser('soak', help='a long real-time run: the benchmark figures every minute')
+    so.add_argument('--minutes', type=float, default=10.0)
+    so.add_argument('--out', help='keep the run (bag, logs) here (default: a temporary dir)')
+    so.add_argument('--json', metavar='FILE', help='also write the report')
+    so.set_defaults(func=_cmd_soak)
     return p
 
 
