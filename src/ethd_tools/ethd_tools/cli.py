@@ -18,6 +18,7 @@ import argparse
 import json
 import os
 from pathlib import Path
+import signal
 import sys
 from typing import Any
 
@@ -283,6 +284,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; errors of the project print one line and exit 2."""
     args = build_parser().parse_args(argv)
+    # SIGTERM (a process manager, a closed session) stops a run the way Ctrl-C does: the nodes
+    # are stopped and the bag closed before the command ends
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         return args.func(args)
     except EthdError as exc:

@@ -264,8 +264,9 @@ def test_composed_realtime_runs_and_picks_up_a_restarted_sim(ros, tmp_path):
     assert set(codes.values()) == {0}, codes
 
 
-def test_ctrl_c_to_the_process_group_stops_ethd_up_cleanly(tmp_path):
-    """A terminal's Ctrl-C: SIGINT to every process at once, then the bag is readable."""
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_to_the_process_group_stops_ethd_up_cleanly(tmp_path, sig):
+    """A terminal's Ctrl-C (SIGINT to every process at once; or SIGTERM): the bag is readable."""
     import os
     import subprocess
     import sys
@@ -284,10 +285,11 @@ def test_ctrl_c_to_the_process_group_stops_ethd_up_cleanly(tmp_path):
             assert time.monotonic() < deadline and proc.poll() is None, 'graph did not start'
             time.sleep(0.1)
         time.sleep(2.0)
-        os.killpg(proc.pid, signal.SIGINT)   # the whole group, as a terminal does
+        os.killpg(proc.pid, sig)   # the whole group, as a terminal does
         time.sleep(0.05)
-        os.killpg(proc.pid, signal.SIGINT)   # and a second Ctrl-C during the teardown
+        os.killpg(proc.pid, sig)   # and a second one during the teardown
         output, _ = proc.communicate(timeout=60)
+        assert proc.returncode == 130, output
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
