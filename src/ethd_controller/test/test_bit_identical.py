@@ -99,7 +99,7 @@ def test_headless_run_is_bit_identical_to_the_pre_registry_controller(name, monk
     new = headless.run(load_scenario(name))
     monkeypatch.setattr(headless, 'Controller', LegacyController)
     old = headless.run(load_scenario(name))
-    assert old.modes == new.modes
+    assert old.labels == new.labels
     assert set(old.ticks) == set(new.ticks)
     for col, a in old.ticks.items():
         b = new.ticks[col]
