@@ -23,7 +23,15 @@ from typing import NamedTuple
 
 from ethd_controller import laws
 from ethd_controller.control_law import ControlLaw, LawInputs, get_law, law_names
-from ethd_device.device import CONTROL_RATE, RING_RADIUS, DeviceParams
+from ethd_device.device import (
+    CONTROL_RATE,
+    FINGER_MARGIN,
+    JOINT_RANGE,
+    MAX_SPEED,
+    RING_RADIUS,
+    UNIT_TOLERANCE,
+    DeviceParams,
+)
 from ethd_device.errors import ConfigError, KinematicsError
 from ethd_device.five_bar import FiveBarGeometry, fk_jacobian
 
@@ -31,6 +39,9 @@ from ethd_device.five_bar import FiveBarGeometry, fk_jacobian
 #: against the live registry, so a law registered later is accepted too
 MODES = law_names()
 STATUS_OK, STATUS_STALE, STATUS_INVALID = 0, 1, 2
+#: s, how far in the future an input's stamp may be (clock skew between processes); beyond it
+#: the input is refused (STATUS_INVALID): a stamp ahead of the clock would defeat the watchdog
+SKEW_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -122,6 +133,30 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+def _implausible_normal(n: tuple[float, float]) -> bool:
+    norm = math.hypot(n[0], n[1])
+    return norm != 0.0 and abs(norm - 1.0) > UNIT_TOLERANCE
+
+
+def _implausible(inp: ControlInputs, ring: tuple[float, float],
+                 ring_vel: tuple[float, float], ring_radius: float) -> str:
+    """Why finite inputs are not something the device can produce, or ''."""
+    if math.hypot(*ring_vel) > MAX_SPEED:
+        return f'ring speed {math.hypot(*ring_vel):.3g} m/s above {MAX_SPEED} m/s'
+    if math.hypot(*inp.finger_vel) > MAX_SPEED:
+        return f'finger speed {math.hypot(*inp.finger_vel):.3g} m/s above {MAX_SPEED} m/s'
+    off = math.hypot(inp.finger[0] - ring[0], inp.finger[1] - ring[1])
+    if off > ring_radius + FINGER_MARGIN:
+        return f'finger {off:.3g} m from the ring centre (ring radius {ring_radius} m)'
+    for name, n in (('finger', inp.n_finger), ('ring', inp.n_ring)):
+        if _implausible_normal(n):
+            return f'{name} normal not unit (|n| = {math.hypot(*n):.6g})'
+    for name, d in (('finger', inp.d_finger_center), ('ring', inp.d_ring_center)):
+        if d == -math.inf:
+            return f'{name} centre distance is -inf'
+    return ''
+
+
 class Controller:
     """The controller: input checks, tracking PD, the running law, torque saturation."""
 
@@ -162,6 +197,14 @@ class Controller:
         """Compute one tick's torques."""
         p = self.params
         nan2 = (math.nan, math.nan)
+        ages = (('joint_states', inp.joint_age), ('finger', inp.finger_age),
+                ('contact', inp.contact_age), ('proximity measurement', inp.measurement_age))
+        future = [name for name, age in ages[:3] if age < -SKEW_TOLERANCE]
+        if future:
+            return self._zero(STATUS_INVALID, 'stamp in the future: ' + ', '.join(future),
+                              nan2, inp.finger)
+        if inp.measurement_age < 0.0 or any(math.isnan(age) for _, age in ages):
+            return self._zero(STATUS_INVALID, 'input age negative or NaN', nan2, inp.finger)
         stale = [name for name, age, lim in (
             ('joint_states', inp.joint_age, p.stale_timeout),
             ('finger', inp.finger_age, p.stale_timeout),
@@ -173,6 +216,10 @@ class Controller:
                               inp.finger)
         if not _finite(*inp.q, *inp.dq):
             return self._zero(STATUS_INVALID, 'joint state holds NaN/inf', nan2, nan2)
+        lo, hi = JOINT_RANGE
+        if not (lo <= inp.q[0] <= hi and lo <= inp.q[1] <= hi):
+            return self._zero(STATUS_INVALID, f'joint angles ({inp.q[0]:.4g}, {inp.q[1]:.4g}) '
+                              f'rad outside the joint range [{lo}, {hi:.4g}]', nan2, nan2)
         try:
             ring, jac = fk_jacobian(self.geometry, inp.q[0], inp.q[1])
         except KinematicsError as exc:
@@ -183,11 +230,14 @@ class Controller:
         if not _finite(*inp.finger, *inp.finger_vel, *inp.n_finger, *inp.n_ring):
             return self._zero(STATUS_INVALID, 'finger estimate or normal holds NaN/inf', ring,
                               inp.finger)
-        # NaN distances mean "no object": free space.
-        d_fc = inp.d_finger_center if math.isfinite(inp.d_finger_center) else math.inf
-        d_rc = inp.d_ring_center if math.isfinite(inp.d_ring_center) else math.inf
         ring_vel = (jac[0] * inp.dq[0] + jac[1] * inp.dq[1],
                     jac[2] * inp.dq[0] + jac[3] * inp.dq[1])
+        reason = _implausible(inp, ring, ring_vel, p.ring_radius)
+        if reason:
+            return self._zero(STATUS_INVALID, reason, ring, inp.finger)
+        # NaN or +inf distances mean "no object": free space (-inf was refused above).
+        d_fc = inp.d_finger_center if math.isfinite(inp.d_finger_center) else math.inf
+        d_rc = inp.d_ring_center if math.isfinite(inp.d_ring_center) else math.inf
         # the law-specific part: tracking gain, Delta X, F_e, reported distances and gains
         dec = self._law.compute(p, LawInputs(ring, ring_vel, inp.finger, inp.finger_vel, d_fc,
                                              inp.n_finger, d_rc, inp.n_ring))

@@ -5,6 +5,7 @@ import math
 import pytest
 
 from ethd_controller.controller import (
+    SKEW_TOLERANCE,
     STATUS_INVALID,
     STATUS_OK,
     STATUS_STALE,
@@ -60,7 +61,7 @@ def test_smooth_law_beta_and_ring_avatar_force():
 
 def test_torque_saturates():
     c = Controller(ControllerParams(torque_limit=0.5))
-    out = c.step(inputs(0.05, 0.0, d_finger_center=1.0, d_ring_center=1.0))
+    out = c.step(inputs(0.02, 0.0, d_finger_center=1.0, d_ring_center=1.0))
     assert max(abs(t) for t in out.torque) == pytest.approx(0.5)
     assert out.saturated
 
@@ -115,3 +116,47 @@ def test_mode_change_between_ticks_has_no_extra_jump():
     after = c.step(state)
     fresh = Controller(ControllerParams(mode='smooth')).step(state)
     assert after.torque == pytest.approx(fresh.torque, abs=1e-9)
+
+
+@pytest.mark.parametrize('field', ['joint_age', 'finger_age', 'contact_age'])
+def test_stamp_in_the_future_gives_zero_torque(field):
+    out = Controller().step(inputs(0.01, 0.0, **{field: -3600.0}))
+    assert out.status == STATUS_INVALID and out.torque == (0.0, 0.0)
+    assert 'stamp in the future' in out.reason
+
+
+def test_clock_skew_within_tolerance_accepted():
+    out = Controller().step(inputs(0.01, 0.0, joint_age=-0.5 * SKEW_TOLERANCE,
+                                   finger_age=-0.5 * SKEW_TOLERANCE))
+    assert out.status == STATUS_OK
+
+
+@pytest.mark.parametrize('age', [-1.0, -1e-6, math.nan])
+def test_negative_or_nan_measurement_age_invalid(age):
+    out = Controller().step(inputs(0.01, 0.0, measurement_age=age))
+    assert out.status == STATUS_INVALID and out.torque == (0.0, 0.0)
+
+
+@pytest.mark.parametrize('kw,match', [
+    (dict(q=(Q[0] + 2 * math.pi * 100, Q[1])), 'joint range'),
+    (dict(q=(-Q[0], Q[1])), 'joint range'),
+    (dict(dq=(1e4, 0.0)), 'ring speed'),
+    (dict(finger_vel=(50.0, 0.0)), 'finger speed'),
+    (dict(finger=(1.0, 0.42)), 'from the ring centre'),
+    (dict(n_finger=(2.0, 0.0)), 'finger normal'),
+    (dict(n_ring=(0.5, 0.5)), 'ring normal'),
+    (dict(d_finger_center=-math.inf), 'finger centre distance'),
+    (dict(d_ring_center=-math.inf), 'ring centre distance'),
+])
+def test_implausible_finite_inputs_refused(kw, match):
+    c = Controller()
+    out = c.step(inputs(0.01, 0.0, **kw))
+    assert out.status == STATUS_INVALID and out.torque == (0.0, 0.0)
+    assert match in out.reason
+    assert c.step(inputs(0.01, 0.0)).status == STATUS_OK
+
+
+def test_free_space_normals_and_distances_accepted():
+    out = Controller().step(inputs(0.0, 0.0, n_finger=(0.0, 0.0), n_ring=(0.0, 0.0),
+                                   d_finger_center=math.nan, d_ring_center=math.inf))
+    assert out.status == STATUS_OK

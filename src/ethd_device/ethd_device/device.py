@@ -32,6 +32,20 @@ SENSOR_RATE = 300.0
 CONTROL_RATE = 1000.0
 #: Workspace centre, base frame, m.
 WORKSPACE_CENTRE = (0.0, 0.42)
+#: Joint range, rad, each joint: the proximal links stay above the base line (0 < q < pi), as
+#: the working mode of :func:`ethd_device.five_bar.fk` (elbows out, end-effector up) needs; the
+#: workspace (x in [-0.1, 0.1], y in [0.3, 0.52] m) uses q in [0.35, 2.8] rad. A model bound
+#: derived from FiveBarGeometry, not a data-sheet value.
+JOINT_RANGE = (0.0, math.pi)
+#: Peak end-effector speed of the paper's experiments, m/s (Gonzalez et al., ICRA 2015, V).
+PAPER_SPEED = 0.45
+#: Fastest plausible ring or finger speed, m/s: 10x the paper's; a faster reading is a fault.
+MAX_SPEED = 10.0 * PAPER_SPEED
+#: How far beyond the ring radius the finger centre may plausibly be from the ring centre, m:
+#: the finger is inside the ring; a centre one more ring radius out is a fault (a model bound).
+FINGER_MARGIN = RING_RADIUS
+#: Tolerance on the norm of a unit normal.
+UNIT_TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
