@@ -14,7 +14,10 @@ Tick k runs when the joint state, the finger estimate and the contact of step k 
 (:mod:`ethd_ros.ticks`): the loop is paced by the sim's joint states, in real time as in
 lockstep. A missing input counts as stale after ``tick_timeout`` (real time) or
 ``lockstep_timeout`` (lockstep) s of wall time. Outputs carry the stamp of the step's joint
-state; in real time the input ages are taken at the wall-clock time of the tick.
+state; in real time the input ages are taken at the wall-clock time of the tick, and an input
+counts as old as the longer of its stamp's age and the time since it arrived (wall clock): a
+sender whose clock is ahead cannot make old data look fresh. A stamp more than 1 ms in the
+future, or a negative measurement age, is refused (zero torque, STATUS_INVALID).
 """
 
 from __future__ import annotations
@@ -29,8 +32,12 @@ from sensor_msgs.msg import JointState
 
 from ethd_controller.control_law import law_names
 from ethd_controller.controller import (
+    FINGER_RADIUS_RANGE,
     MODES,
+    RING_RADIUS_RANGE,
+    SKEW_TOLERANCE,
     STATUS_OK,
+    TORQUE_MAX,
     ControlInputs,
     Controller,
     ControllerParams,
@@ -43,7 +50,7 @@ from ethd_ros.params import NodeParams, Param
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import to_ns
 from ethd_ros.tick_gate import Tick
-from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
+from ethd_ros.ticks import TRIGGER, TickInputs, arrival_ages, timing_params
 from ethd_ros.wire import M, WirePublisher, header, point, vec
 
 JOINT_NAMES = ['joint1', 'joint2']
@@ -63,14 +70,15 @@ PARAMS = [
           length=2),
     Param('alpha', D.alpha, '1/N, sharpness of the switch S = exp(-alpha |F_e|) (eq 3)',
           lo=1e-6, hi=1e6),
-    Param('ring_radius', D.ring_radius, 'm, R_r: inner radius of the ring', lo=0.001, hi=0.1),
+    Param('ring_radius', D.ring_radius, "m, R_r: inner radius of the ring (+-50 % of the "
+          "device's)", lo=RING_RADIUS_RANGE[0], hi=RING_RADIUS_RANGE[1]),
     Param('finger_radius', D.finger_radius, 'm, R_f: finger radius the switch law assumes',
-          lo=1e-4, hi=0.1),
+          lo=FINGER_RADIUS_RANGE[0], hi=FINGER_RADIUS_RANGE[1]),
     Param('finger_radius_max', D.finger_radius_max, 'm, R_f,max of the smooth law (eq 9)',
-          lo=1e-4, hi=0.1),
+          lo=FINGER_RADIUS_RANGE[0], hi=FINGER_RADIUS_RANGE[1]),
     Param('beta_floor', D.beta_floor, 'floor of beta (eq 9), dimensionless', lo=1e-6, hi=1.0),
-    Param('torque_limit', D.torque_limit, 'N.m, saturation of each joint torque', lo=0.0,
-          hi=100.0),
+    Param('torque_limit', D.torque_limit, "N.m, saturation of each joint torque (at most the "
+          "device's peak)", lo=0.0, hi=TORQUE_MAX),
     Param('dx_filter_hz', D.dx_filter_hz, 'Hz, cut-off of the filtered difference of Delta X',
           lo=0.1, hi=10000.0),
     Param('stale_timeout', D.stale_timeout, 's, joint state / finger / contact older than '
@@ -127,7 +135,9 @@ class ControllerNode(Node):
     def _on_tick(self, tick: Tick) -> None:
         now = tick.stamp if self.lockstep else self.get_clock().now().nanoseconds
         got = tick.inputs
-        out = self.ctl.step(inputs(now, got.get(TRIGGER), got.get('finger'), got.get('contact')))
+        arrived = None if self.lockstep else arrival_ages(tick)
+        out = self.ctl.step(inputs(now, got.get(TRIGGER), got.get('finger'), got.get('contact'),
+                                   arrived))
         self._tick_publish(tick.stamp, out)
 
     def _tick_publish(self, stamp_ns: int, out: ControlOutput) -> None:
@@ -158,13 +168,25 @@ def _age(now: int, stamp_ns: int | None) -> float:
     return math.inf if stamp_ns is None else (now - stamp_ns) * 1e-9
 
 
-def inputs(now: int, js: Any, fs: Any, cs: Any) -> ControlInputs:
+def _older(stamp_age: float, arrival_age: float | None) -> float:
+    """The age of an input: its stamp's, or the time since it arrived if longer."""
+    if arrival_age is None or stamp_age < -SKEW_TOLERANCE:  # a future stamp stays visible
+        return stamp_age
+    return max(stamp_age, arrival_age)
+
+
+def inputs(now: int, js: Any, fs: Any, cs: Any,
+           arrived: dict[str, float] | None = None) -> ControlInputs:
     """
     The core's inputs from one tick's messages (missing ones, None, are infinitely old).
 
     :param js: sensor_msgs/JointState, ``fs`` ethd_msgs/FingerState, ``cs``
         ethd_msgs/ContactState (rosbags or rclpy objects).
+    :param arrived: s since each message arrived (wall clock), by tick input name
+        (:data:`~ethd_ros.ticks.TRIGGER`, 'finger', 'contact'); None: stamps only (lockstep).
     """
+    arr = (lambda name: None) if arrived is None else \
+        (lambda name: arrived.get(name, math.inf))
     nan2 = (math.nan, math.nan)
     q = (float(js.position[0]), float(js.position[1])) \
         if js is not None and len(js.position) >= 2 else nan2
@@ -174,7 +196,9 @@ def inputs(now: int, js: Any, fs: Any, cs: Any) -> ControlInputs:
         finger = (fs.position_base.x, fs.position_base.y)
         finger_vel = (fs.velocity.x, fs.velocity.y)
         m_age = fs.measurement_age if fs.valid else math.inf
-        m_age += _age(now, to_ns(fs.header.stamp))  # it has aged since the estimate
+        if m_age >= 0.0:  # negative or NaN: passed on as is, the core refuses it
+            # it has aged since the estimate; a (tolerated) skew does not make it negative
+            m_age += max(_older(_age(now, to_ns(fs.header.stamp)), arr('finger')), 0.0)
     else:
         finger, finger_vel, m_age = nan2, nan2, math.inf
     if cs is not None:
@@ -185,9 +209,12 @@ def inputs(now: int, js: Any, fs: Any, cs: Any) -> ControlInputs:
         n_f = n_r = (0.0, 0.0)
     return ControlInputs(
         q, dq, finger, finger_vel, d_fc, n_f, d_rc, n_r,
-        joint_age=_age(now, to_ns(js.header.stamp) if js is not None else None),
-        finger_age=_age(now, to_ns(fs.header.stamp) if fs is not None else None),
-        contact_age=_age(now, to_ns(cs.header.stamp) if cs is not None else None),
+        joint_age=_older(_age(now, to_ns(js.header.stamp) if js is not None else None),
+                         arr(TRIGGER)),
+        finger_age=_older(_age(now, to_ns(fs.header.stamp) if fs is not None else None),
+                          arr('finger')),
+        contact_age=_older(_age(now, to_ns(cs.header.stamp) if cs is not None else None),
+                           arr('contact')),
         measurement_age=m_age)
 
 

@@ -14,6 +14,10 @@ In real time (``supersede=True``) a tick that is still waiting when a later one 
 dropped (counted in ``skipped``): its inputs will never come, since each topic arrives in order,
 and an output for it would be older than one already sent.
 
+Each input's arrival time (the node's wall clock, passed to :meth:`TickGate.put`) is kept with
+it: a stamp says when the sender measured, the arrival when the node got it; a node must not
+trust the sender's clock alone for freshness.
+
 Pure Python, no rclpy: the node passes its own wall-clock reading.
 """
 
@@ -28,6 +32,7 @@ class Tick(NamedTuple):
     stamp: int                      # ns
     inputs: dict[str, Any]
     missing: tuple[str, ...]
+    arrived: dict[str, float] = {}  # s, wall-clock arrival of each input (when given)
 
 
 class TickGate:
@@ -48,6 +53,7 @@ class TickGate:
         self.supersede = supersede
         self.last_done = -1                          # stamp of the last released tick
         self._pending: dict[int, dict[str, Any]] = {}
+        self._arrived: dict[int, dict[str, float]] = {}
         self._open: dict[int, tuple[frozenset[str], float]] = {}
         self.timed_out = 0                           # ticks released with inputs missing
         self.late = 0                                # inputs dropped: their tick was released
@@ -68,16 +74,23 @@ class TickGate:
         self._pending.setdefault(stamp, {})
         return 'new'
 
-    def put(self, name: str, stamp: int, value: Any) -> bool:
-        """Store input ``name`` for ``stamp``; False when that tick is already released."""
+    def put(self, name: str, stamp: int, value: Any, now: float | None = None) -> bool:
+        """
+        Store input ``name`` for ``stamp``; False when that tick is already released.
+
+        :param now: wall-clock arrival time (s), handed on in :attr:`Tick.arrived`.
+        """
         if stamp <= self.last_done:
             self.late += 1
             return False
         self._pending.setdefault(stamp, {})[name] = value
+        if now is not None:
+            self._arrived.setdefault(stamp, {})[name] = now
         if len(self._pending) > self.history:
             for old in sorted(self._pending)[:len(self._pending) - self.history]:
                 self._pending.pop(old, None)
                 self._open.pop(old, None)
+                self._arrived.pop(old, None)
         return True
 
     def pop(self, now: float) -> list[Tick]:
@@ -94,6 +107,7 @@ class TickGate:
                 self.skipped += 1
                 del self._open[stamp]
                 self._pending.pop(stamp, None)
+                self._arrived.pop(stamp, None)
                 self.last_done = stamp
                 continue
             if missing:
@@ -101,9 +115,11 @@ class TickGate:
             del self._open[stamp]
             self._pending.pop(stamp, None)
             self.last_done = stamp
-            out.append(Tick(stamp, inputs, missing))
+            out.append(Tick(stamp, inputs, missing, self._arrived.pop(stamp, {})))
         for old in [s for s in self._pending if s <= self.last_done]:
             del self._pending[old]
+        for old in [s for s in self._arrived if s <= self.last_done]:
+            del self._arrived[old]
         return out
 
     def _complete(self, stamp: int) -> bool:

@@ -14,12 +14,17 @@ driver's), paces the loop, and the latency is the chain's, not a timer's phase.
 - ``realtime``: a tick still waiting when a later one is complete is dropped (its inputs will
   never come); a missing input is released after ``tick_timeout`` s, so a dead upstream node
   gives stale inputs, hence zero torque, within that time.
+
+Every message's arrival time (``time.monotonic()``) is recorded with it (``tick.arrived``):
+in real time a node must not judge freshness by the sender's stamp alone (a sender's clock can
+be ahead); :func:`arrival_ages` gives how long ago each input of a tick arrived.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from functools import partial
+import math
 import time
 from typing import Any
 
@@ -53,6 +58,17 @@ def timing_params(what: str = 'its inputs') -> list[Param]:
         Param('tick_timeout', 0.005, f's of wall time a real-time tick waits for {what} '
               '(then it runs with them missing: stale)', lo=1e-4, hi=1.0, read_only=True),
     ]
+
+
+def arrival_ages(tick: Tick, now: float | None = None) -> dict[str, float]:
+    """
+    How long ago (s, wall clock) each input of ``tick`` arrived; inputs without a record: inf.
+
+    :param now: ``time.monotonic()`` reading; default: now.
+    """
+    now = time.monotonic() if now is None else now
+    return {name: now - tick.arrived[name] if name in tick.arrived else math.inf
+            for name in tick.inputs}
 
 
 class TickInputs:
@@ -99,11 +115,11 @@ class TickInputs:
                 for pub, out in self._sent[1]:
                     pub.publish(out)
             return
-        self.gate.put(TRIGGER, stamp, msg)
+        self.gate.put(TRIGGER, stamp, msg, time.monotonic())
         self.release()
 
     def _on_input(self, name: str, msg: Any) -> None:
-        self.gate.put(name, to_ns(msg.header.stamp), msg)
+        self.gate.put(name, to_ns(msg.header.stamp), msg, time.monotonic())
         self.release()
 
     def release(self) -> None:

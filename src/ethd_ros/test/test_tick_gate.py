@@ -86,3 +86,15 @@ def test_latency_stats_quantiles_and_windows():
     assert s.window()['n'] == 0 and s.overall()['n'] == 100
     s.add(5.0)                               # beyond the last bin: counted there
     assert s.overall()['max_ms'] == pytest.approx(5000.0)
+
+
+def test_arrival_times_travel_with_the_tick():
+    from ethd_ros.ticks import arrival_ages
+
+    g = TickGate(timeout=0.5)
+    g.open(1000, {'finger'}, now=10.0)
+    g.put('joints', 1000, 'q', now=10.0)
+    g.put('finger', 1000, 'f', now=10.25)
+    (tick,) = g.pop(10.3)
+    assert tick.arrived == {'joints': 10.0, 'finger': 10.25}
+    assert arrival_ages(tick, now=11.0) == pytest.approx({'joints': 1.0, 'finger': 0.75})

@@ -1,0 +1,91 @@
+"""The node's adapter: input ages from stamps and arrival times, parameter ranges."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import pytest
+
+from ethd_controller.controller import STATUS_INVALID, STATUS_OK, STATUS_STALE, Controller
+from ethd_controller.controller_node import PARAMS, inputs
+from ethd_device.device import RING_RADIUS, WORKSPACE_CENTRE, DeviceParams
+from ethd_device.five_bar import ik
+from ethd_ros.ticks import TRIGGER
+
+NOW = 1_000 * 1_000_000_000  # ns
+Q = ik(DeviceParams().geometry, *WORKSPACE_CENTRE)
+
+
+def _hdr(stamp_ns: int) -> SimpleNamespace:
+    return SimpleNamespace(stamp=SimpleNamespace(sec=stamp_ns // 1_000_000_000,
+                                                 nanosec=stamp_ns % 1_000_000_000))
+
+
+def _msgs(stamp_ns: int, measurement_age: float = 0.001) -> tuple:
+    js = SimpleNamespace(header=_hdr(stamp_ns), position=list(Q), velocity=[0.0, 0.0])
+    v2 = SimpleNamespace
+    fs = SimpleNamespace(header=_hdr(stamp_ns), valid=True, measurement_age=measurement_age,
+                         position_base=v2(x=0.001, y=WORKSPACE_CENTRE[1]),
+                         velocity=v2(x=0.0, y=0.0))
+    cs = SimpleNamespace(header=_hdr(stamp_ns), d_finger_center=0.02, d_ring_center=0.02,
+                         normal=v2(x=1.0, y=0.0), normal_ring=v2(x=1.0, y=0.0))
+    return js, fs, cs
+
+
+def test_fresh_inputs_ok():
+    out = Controller().step(inputs(NOW, *_msgs(NOW - 1_000_000), {TRIGGER: 0.001,
+                                                                   'finger': 0.001,
+                                                                   'contact': 0.001}))
+    assert out.status == STATUS_OK
+
+
+def test_future_stamps_refused():
+    out = Controller().step(inputs(NOW, *_msgs(NOW + 3600 * 1_000_000_000), {
+        TRIGGER: 0.0, 'finger': 0.0, 'contact': 0.0}))
+    assert out.status == STATUS_INVALID and out.torque == (0.0, 0.0)
+    assert 'stamp in the future' in out.reason
+
+
+def test_input_that_arrived_long_ago_is_stale_whatever_its_stamp():
+    # stamped "now" by a sender whose clock runs ahead, but it arrived 1 s ago
+    out = Controller().step(inputs(NOW, *_msgs(NOW), {TRIGGER: 1.0, 'finger': 1.0,
+                                                      'contact': 1.0}))
+    assert out.status == STATUS_STALE and out.torque == (0.0, 0.0)
+
+
+def test_negative_measurement_age_field_refused():
+    js, fs, cs = _msgs(NOW - 1_000_000, measurement_age=-1e-6)
+    out = Controller().step(inputs(NOW, js, fs, cs, {TRIGGER: 0.0, 'finger': 0.0,
+                                                      'contact': 0.0}))
+    assert out.status == STATUS_INVALID
+
+
+def test_lockstep_ages_unchanged():
+    inp = inputs(NOW, *_msgs(NOW))
+    assert (inp.joint_age, inp.finger_age, inp.contact_age) == (0.0, 0.0, 0.0)
+    assert inp.measurement_age == 0.001
+
+
+def _spec(name: str):
+    return next(s for s in PARAMS if s.name == name)
+
+
+def test_torque_limit_range_is_the_devices():
+    spec = _spec('torque_limit')
+    assert spec.hi == DeviceParams().torque_limit
+    assert spec.check(DeviceParams().torque_limit) is None
+    assert 'above the maximum' in spec.check(DeviceParams().torque_limit + 0.1)
+
+
+@pytest.mark.parametrize('name', ['finger_radius', 'finger_radius_max'])
+def test_finger_radii_fit_in_the_ring(name):
+    assert _spec(name).hi <= RING_RADIUS
+    assert _spec(name).check(0.05) is not None
+
+
+def test_ring_radius_range_around_the_rings():
+    spec = _spec('ring_radius')
+    assert spec.lo <= RING_RADIUS <= spec.hi
+    assert spec.check(0.1) is not None and spec.check(0.001) is not None
+    assert not math.isinf(spec.hi)
