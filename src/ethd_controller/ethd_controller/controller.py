@@ -42,6 +42,12 @@ STATUS_OK, STATUS_STALE, STATUS_INVALID = 0, 1, 2
 #: s, how far in the future an input's stamp may be (clock skew between processes); beyond it
 #: the input is refused (STATUS_INVALID): a stamp ahead of the clock would defeat the watchdog
 SKEW_TOLERANCE = 1e-3
+#: N.m, the most the device's joints can take (its peak torque)
+TORQUE_MAX = DeviceParams().torque_limit
+#: m, the controller's model of the ring's inner radius: within +-50 % of the device's ring
+RING_RADIUS_RANGE = (0.5 * RING_RADIUS, 1.5 * RING_RADIUS)
+#: m, finger radii the laws may assume: a finger larger than the ring cannot be in it
+FINGER_RADIUS_RANGE = (0.001, RING_RADIUS)
 
 
 @dataclass(frozen=True)
