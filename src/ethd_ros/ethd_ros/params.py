@@ -6,7 +6,9 @@ parameter's type), a description that names the unit, a range or a set of choice
 it is ``read_only`` (structural: fixed at start-up). :class:`NodeParams` declares them with
 proper descriptors (so ``ros2 param describe`` shows ranges), checks every change (type, NaN/inf,
 range, choices, array length, then the node's own cross-checks), rejects a bad change with a
-reason and no effect, and hands accepted changes to the node.
+reason and no effect, and hands accepted changes to the node. ``use_sim_time`` is fixed once
+the node runs: a change at run time is refused (the node's clock, its input ages and its
+watchdogs would jump to another time base, or stop with no ``/clock``); set it at start-up.
 """
 
 from __future__ import annotations
@@ -122,6 +124,8 @@ class NodeParams:
             except (ConfigError, ValueError) as exc:
                 raise ConfigError(str(exc)) from None
         self._proposed: dict[str, Any] | None = None
+        self._use_sim_time = node.get_parameter('use_sim_time').value \
+            if node.has_parameter('use_sim_time') else False
         node.add_on_set_parameters_callback(self._on_set)
         node.add_post_set_parameters_callback(self._on_post_set)
 
@@ -132,8 +136,11 @@ class NodeParams:
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
         merged = dict(self.values)
         for p in params:
+            if p.name == 'use_sim_time' and p.value != self._use_sim_time:
+                return self._reject('use_sim_time: cannot change while the node runs (the '
+                                    'clock of its watchdogs would change); set it at start-up')
             spec = self.specs.get(p.name)
-            if spec is None:  # parameters this helper does not own (e.g. use_sim_time)
+            if spec is None:  # other parameters this helper does not own
                 continue
             value = _plain(p.value)
             reason = spec.check(value)

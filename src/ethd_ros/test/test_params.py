@@ -34,3 +34,25 @@ def test_descriptor_carries_range_and_read_only():
     assert d.floating_point_range[0].to_value == 1e5
     d = Param('seed', 0, 'seed', lo=0, hi=10).descriptor()
     assert d.integer_range[0].to_value == 10
+
+
+def test_use_sim_time_change_at_run_time_refused():
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from ethd_ros.params import NodeParams
+
+    rclpy.init()
+    try:
+        node = rclpy.create_node('params_use_sim_time_test')
+        params = NodeParams(node, [Param('alpha', 100.0, '1/N', lo=1e-6, hi=1e6)])
+        (res,) = node.set_parameters([Parameter('use_sim_time', value=True)])
+        assert not res.successful and 'use_sim_time' in res.reason
+        assert node.get_parameter('use_sim_time').value is False
+        (res,) = node.set_parameters([Parameter('use_sim_time', value=False)])  # no change
+        assert res.successful
+        (res,) = node.set_parameters([Parameter('alpha', value=50.0)])  # others still work
+        assert res.successful and params['alpha'] == 50.0
+        node.destroy_node()
+    finally:
+        rclpy.shutdown()
