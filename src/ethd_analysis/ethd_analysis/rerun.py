@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ethd_analysis.rundir import is_plain_name
 from ethd_bag.bag_read import Recording
 from ethd_bag.schema import CONTROLLER_STATE, FINGER, TickColumns, tick_columns
 from ethd_controller.controller import ControlInputs, Controller
@@ -50,6 +51,9 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
         raise ConfigError(f'{rec.path}: no scenario in the bag metadata (ethd.scenario); '
                           're-run needs the scene and the parameters it was recorded with')
     data = copy.deepcopy(rec.scenario)
+    if isinstance(data, dict) and not (isinstance(data.get('name'), str)
+                                       and is_plain_name(data['name'])):
+        data['name'] = None  # only the parameters matter here; a stored odd name is dropped
     for o in overrides:
         apply_override(data, o)
     scn = scenario_from_dict(data)

@@ -8,21 +8,36 @@ true radius and the operator's impedance), ``physics`` (PhysicsParams), ``sensor
 (``noise``: bool), ``trajectory`` (list of [t, x, y] waypoints, s and m, base frame) and
 ``scene`` (objects, see ethd_virtual_env.scene). Overrides use dotted keys:
 ``controller.mode=smooth``, ``finger.radius=0.009``, ``duration=3``; values are YAML.
+
+Every value is checked: its type, and for a number the range in :data:`RANGES` (a ConfigError
+names the dotted key and the allowed range). ``name`` must be a plain name
+(``[A-Za-z0-9_.-]+``, not ``.`` or ``..``: it names the run's directory); a null name counts as
+missing. Scenario files over :data:`MAX_FILE_BYTES` are refused before parsing, and parsed data
+larger than :data:`MAX_NODES` values (counting YAML aliases each time they are used) or deeper
+than the parser can nest is refused too.
 """
 
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, is_dataclass
 import math
 from pathlib import Path
+import re
 from typing import Any
 
 import yaml
 
-from ethd_controller.controller import ControllerParams
+from ethd_controller.controller import (
+    FINGER_RADIUS_RANGE,
+    RING_RADIUS_RANGE,
+    TORQUE_MAX,
+    ControllerParams,
+)
+from ethd_device.device import SENSOR_COUNT
 from ethd_device.errors import ConfigError
 from ethd_device.paths import package_data
+from ethd_device.ring_sensors import COUNT_MAX
 from ethd_estimator.estimator import EstimatorConfig
 from ethd_sim.physics import FingerParams, PhysicsParams
 from ethd_sim.trajectory import Trajectory
@@ -38,6 +53,54 @@ _SECTIONS = {
 }
 _TOP = {'name', 'description', 'duration', 'seed', 'sensors', 'trajectory', 'scene',
         *_SECTIONS}
+#: a scenario's name: it names the run's directory, so no separators, no '.'/'..'
+NAME_RE = re.compile(r'[A-Za-z0-9_.-]+')
+#: bytes, largest scenario file read
+MAX_FILE_BYTES = 1_000_000
+#: most values (mappings, lists, scalars; aliases counted at each use) in scenario data
+MAX_NODES = 100_000
+#: characters, longest description
+MAX_DESCRIPTION = 10_000
+_PERIOD = (1e-5, 1.0)  # s, control period: 1 Hz .. 100 kHz (the nodes' ``rate`` range)
+#: inclusive range of every numeric scenario key (each element of a list value)
+RANGES: dict[str, tuple[float, float]] = {
+    'duration': (1e-3, 3600.0),
+    'seed': (0, 2 ** 32 - 1),
+    'controller.k_t': (0.0, 1000.0),
+    'controller.b_t': (0.0, 100.0),
+    'controller.k_e': (0.0, 1e5),
+    'controller.b_e': (0.0, 1e3),
+    'controller.alpha': (1e-6, 1e6),
+    'controller.ring_radius': RING_RADIUS_RANGE,
+    'controller.finger_radius': FINGER_RADIUS_RANGE,
+    'controller.finger_radius_max': FINGER_RADIUS_RANGE,
+    'controller.beta_floor': (1e-6, 1.0),
+    'controller.torque_limit': (1e-6, TORQUE_MAX),
+    'controller.dt': _PERIOD,
+    'controller.dx_filter_hz': (0.1, 1e4),
+    'controller.stale_timeout': (1e-4, 10.0),
+    'controller.measurement_timeout': (1e-4, 10.0),
+    'estimator.ring_radius': RING_RADIUS_RANGE,
+    'estimator.dt': _PERIOD,
+    'estimator.accel_std': (1e-6, 1e4),
+    'estimator.meas_std': (1e-9, 0.1),
+    'estimator.min_sensors': (3, SENSOR_COUNT),
+    'estimator.calibration.gain': (1e-6, 100.0),
+    'estimator.calibration.offset': (0.0, 0.01),
+    'estimator.calibration.background': (0.0, COUNT_MAX - 1),
+    'estimator.calibration.noise_rel': (0.0, 1.0),
+    'estimator.calibration.noise_abs': (0.0, 1000.0),
+    'finger.radius': FINGER_RADIUS_RANGE,
+    'finger.mass': (1e-3, 10.0),
+    'finger.stiffness': (0.0, 1e5),
+    'finger.damping': (0.0, 1e3),
+    'physics.contact_stiffness': (1.0, 1e6),
+    'physics.contact_damping': (0.0, 1e4),
+    'physics.substeps': (1, 1000),
+    'physics.velocity_filter_hz': (1.0, 1e5),
+    'physics.ring_radius': RING_RADIUS_RANGE,
+    'physics.dt': _PERIOD,
+}
 
 
 @dataclass(frozen=True)
@@ -76,18 +139,30 @@ def find_scenario(name_or_path: str) -> Path:
                       f'(bundled: {", ".join(names)})')
 
 
+def _in_range(where: str, value: float) -> None:
+    lo, hi = RANGES[where]
+    if not lo <= value <= hi:
+        raise ConfigError(f'{where}: {value!r} is outside the allowed range [{lo:g}, {hi:g}]')
+
+
 def _coerce(section: str, key: str, value: Any, default: Any) -> Any:
     where = f'{section}.{key}'
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise ConfigError(f'{where}: expected true/false, got {value!r}')
         return value
-    if isinstance(default, (int, float)):
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f'{where}: expected an integer, got {value!r}')
+        _in_range(where, value)
+        return value
+    if isinstance(default, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f'{where}: expected a number, got {value!r}')
         if not math.isfinite(value):
             raise ConfigError(f'{where}: must be finite, got {value!r}')
-        return type(default)(value) if isinstance(default, float) else value
+        _in_range(where, value)
+        return float(value)
     if isinstance(default, tuple):
         if not isinstance(value, (list, tuple)) or len(value) != len(default):
             raise ConfigError(f'{where}: expected a list of {len(default)} numbers')
@@ -96,7 +171,9 @@ def _coerce(section: str, key: str, value: Any, default: Any) -> Any:
         if not isinstance(value, str):
             raise ConfigError(f'{where}: expected a string, got {value!r}')
         return value
-    return value
+    if is_dataclass(default):
+        return _section(where, type(default), value)
+    raise ConfigError(f'{where}: cannot be set from a scenario')
 
 
 def _section(name: str, cls: type, data: Any) -> Any:
@@ -113,11 +190,51 @@ def _section(name: str, cls: type, data: Any) -> Any:
         kwargs[key] = _coerce(name, key, value, getattr(defaults, key))
     try:
         obj = cls(**kwargs)
-    except (ValueError, TypeError) as exc:
+        if hasattr(obj, 'validated'):
+            obj = obj.validated()
+    except (ConfigError, ValueError, TypeError) as exc:
         raise ConfigError(f'{name}: {exc}') from None
-    if hasattr(obj, 'validated'):
-        obj = obj.validated()
     return obj
+
+
+def _check_size(data: Any, where: str) -> None:
+    """Refuse data of more than MAX_NODES values (aliases count at every use)."""
+    budget = MAX_NODES
+    stack = [data]
+    while stack:
+        node = stack.pop()
+        budget -= 1
+        if budget < 0:
+            raise ConfigError(f'{where}: more than {MAX_NODES} values')
+        if isinstance(node, dict):
+            stack.extend(node.keys())
+            stack.extend(node.values())
+        elif isinstance(node, (list, tuple)):
+            stack.extend(node)
+
+
+def _safe_yaml(text: str, where: str) -> Any:
+    """yaml.safe_load, refusing oversized text and data, deep nesting, and bad YAML."""
+    if len(text.encode('utf-8', 'surrogatepass')) > MAX_FILE_BYTES:
+        raise ConfigError(f'{where}: larger than {MAX_FILE_BYTES} bytes')
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f'{where}: not valid YAML ({exc})') from None
+    except RecursionError:
+        raise ConfigError(f'{where}: nested too deeply') from None
+    _check_size(data, where)
+    return data
+
+
+def _name(value: Any) -> str:
+    """The scenario's name: missing or null gives 'scenario'; else a plain name."""
+    if value is None:
+        return 'scenario'
+    if not isinstance(value, str) or not NAME_RE.fullmatch(value) or value in ('.', '..'):
+        raise ConfigError(f'name: expected a plain name ([A-Za-z0-9_.-]+, not "." or ".."), '
+                          f'got {value!r}')
+    return value
 
 
 def apply_override(data: dict[str, Any], assignment: str) -> None:
@@ -131,9 +248,9 @@ def apply_override(data: dict[str, Any], assignment: str) -> None:
     key, raw = assignment.split('=', 1)
     key = key.strip()
     try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError:
-        raise ConfigError(f'--set {key}: cannot parse value {raw!r}') from None
+        value = _safe_yaml(raw, f'--set {key}')
+    except ConfigError:
+        raise ConfigError(f'--set {key}: cannot parse value {raw[:80]!r}') from None
     parts = key.split('.')
     if parts[0] not in _TOP:
         raise ConfigError(f"--set {key}: unknown key '{parts[0]}' "
@@ -161,13 +278,23 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
     unknown = set(data) - _TOP
     if unknown:
         raise ConfigError(f"scenario: unknown key(s) {', '.join(sorted(unknown))}")
+    _check_size(data, 'scenario')
+    name = _name(data.get('name'))
+    description = data.get('description')
+    if description is None:
+        description = ''
+    if not isinstance(description, str) or len(description) > MAX_DESCRIPTION:
+        raise ConfigError(f'description: expected a string of at most {MAX_DESCRIPTION} '
+                          'characters')
     duration = data.get('duration', 4.5)
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) \
-            or not 0 < duration <= 3600:
-        raise ConfigError(f'duration: expected a number of seconds in (0, 3600], got {duration!r}')
+            or not math.isfinite(duration):
+        raise ConfigError(f'duration: expected a number of seconds, got {duration!r}')
+    _in_range('duration', duration)
     seed = data.get('seed', 0)
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ConfigError(f'seed: expected an integer, got {seed!r}')
+    _in_range('seed', seed)
     sensors = data.get('sensors') or {}
     if not isinstance(sensors, dict) or set(sensors) - {'noise'}:
         raise ConfigError('sensors: expected a mapping with key "noise"')
@@ -178,8 +305,8 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
     if not isinstance(traj, list):
         raise ConfigError('trajectory: expected a list of [t, x, y] waypoints')
     return Scenario(
-        name=str(data.get('name', 'scenario')),
-        description=str(data.get('description', '')),
+        name=name,
+        description=description,
         duration=float(duration), seed=seed,
         controller=_section('controller', ControllerParams, data.get('controller')),
         estimator=_section('estimator', EstimatorConfig, data.get('estimator')),
@@ -195,13 +322,18 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
 def load_scenario(name_or_path: str, overrides: list[str] | None = None) -> Scenario:
     """Read a scenario by name or path and apply ``key=value`` overrides."""
     path = find_scenario(name_or_path)
+    where = f'scenario file {path}'
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f'scenario file {path}: not valid YAML ({exc})') from None
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise ConfigError(f'{where}: larger than {MAX_FILE_BYTES} bytes')
+        text = path.read_text(encoding='utf-8')
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f'{where}: cannot read ({exc})') from None
+    data = _safe_yaml(text, where)
     if not isinstance(data, dict):
-        raise ConfigError(f'scenario file {path}: expected a mapping')
-    data.setdefault('name', path.stem)
+        raise ConfigError(f'{where}: expected a mapping')
+    if data.get('name') is None:  # missing or null
+        data['name'] = path.stem
     for assignment in overrides or []:
         apply_override(data, assignment)
     return scenario_from_dict(data)
