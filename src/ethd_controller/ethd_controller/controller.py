@@ -42,6 +42,9 @@ STATUS_OK, STATUS_STALE, STATUS_INVALID = 0, 1, 2
 #: s, how far in the future an input's stamp may be (clock skew between processes); beyond it
 #: the input is refused (STATUS_INVALID): a stamp ahead of the clock would defeat the watchdog
 SKEW_TOLERANCE = 1e-3
+#: s, a measurement age below -AGE_EPSILON is refused: one nanosecond (the stamps' resolution)
+#: absorbs the rounding of ages computed in float seconds
+AGE_EPSILON = 1e-9
 #: N.m, the most the device's joints can take (its peak torque)
 TORQUE_MAX = DeviceParams().torque_limit
 #: m, the controller's model of the ring's inner radius: within +-50 % of the device's ring
@@ -209,8 +212,9 @@ class Controller:
         if future:
             return self._zero(STATUS_INVALID, 'stamp in the future: ' + ', '.join(future),
                               nan2, inp.finger)
-        if inp.measurement_age < 0.0 or any(math.isnan(age) for _, age in ages):
-            return self._zero(STATUS_INVALID, 'input age negative or NaN', nan2, inp.finger)
+        if inp.measurement_age < -AGE_EPSILON or any(math.isnan(age) for _, age in ages):
+            return self._zero(STATUS_INVALID, 'measurement age negative, or an input age NaN',
+                              nan2, inp.finger)
         stale = [name for name, age, lim in (
             ('joint_states', inp.joint_age, p.stale_timeout),
             ('finger', inp.finger_age, p.stale_timeout),

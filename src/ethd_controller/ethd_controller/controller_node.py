@@ -32,6 +32,7 @@ from sensor_msgs.msg import JointState
 
 from ethd_controller.control_law import law_names
 from ethd_controller.controller import (
+    AGE_EPSILON,
     FINGER_RADIUS_RANGE,
     MODES,
     RING_RADIUS_RANGE,
@@ -196,7 +197,7 @@ def inputs(now: int, js: Any, fs: Any, cs: Any,
         finger = (fs.position_base.x, fs.position_base.y)
         finger_vel = (fs.velocity.x, fs.velocity.y)
         m_age = fs.measurement_age if fs.valid else math.inf
-        if m_age >= 0.0:  # negative or NaN: passed on as is, the core refuses it
+        if m_age >= -AGE_EPSILON:  # negative or NaN: passed on as is, the core refuses it
             # it has aged since the estimate; a (tolerated) skew does not make it negative
             m_age += max(_older(_age(now, to_ns(fs.header.stamp)), arr('finger')), 0.0)
     else:
