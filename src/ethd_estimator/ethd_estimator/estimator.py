@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ethd_device.device import CONTROL_RATE, RING_RADIUS
+from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_COUNT
 from ethd_device.ring_sensors import COUNT_MAX, CountModel
 from ethd_estimator.centre import CentreEstimate, circle_fit, contour_points, polygon_centre
 from ethd_estimator.kalman import FingerKalman
@@ -33,6 +33,7 @@ class EstimatorConfig:
     meas_std: float = 1.5e-4        # m, Kalman measurement noise
     min_sensors: int = 5            # fewer usable sensors: scan rejected
     calibration: CountModel = CountModel()
+    sensor_count: int = SENSOR_COUNT  # sensors on the ring (the sim's and the ring driver's too)
 
     def __post_init__(self) -> None:
         """Validate."""
@@ -40,6 +41,8 @@ class EstimatorConfig:
             raise ValueError(f"method must be one of {METHODS}, got '{self.method}'")
         if self.min_sensors < 3:
             raise ValueError('min_sensors must be >= 3')
+        if self.min_sensors > self.sensor_count:
+            raise ValueError(f'min_sensors must be <= sensor_count ({self.sensor_count})')
 
 
 class Scan(NamedTuple):
@@ -101,8 +104,13 @@ class FingerEstimator:
 
         :param ring_position: ring centre X_r/0 at the scan, base frame, m.
         :param stamp: time the scan was sampled, s.
-        :return: False when the scan was rejected (too few usable sensors, NaN).
+        :return: False when the scan was rejected (not one count and one angle per sensor of
+            the ring, too few usable sensors, NaN).
         """
+        n = self.config.sensor_count
+        if len(counts) != n or len(angles) != n:
+            self.rejected_scans += 1
+            return False
         est = self.centre(counts, angles)
         rx, ry = ring_position
         bx, by = rx + est.x, ry + est.y

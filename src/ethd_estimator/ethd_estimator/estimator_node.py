@@ -55,6 +55,8 @@ PARAMS = [
           hi=100000.0, read_only=True),
     Param('sensor_rate', float(SENSOR_RATE), 'Hz, scan rate of the ring driver (lockstep '
           'schedule)', lo=1.0, hi=5000.0, read_only=True),
+    Param('sensor_count', D.sensor_count, "sensors on the ring (the ring driver's): a scan of "
+          'another size is rejected', lo=3, hi=64, read_only=True),
     *timing_params('its scan'),
 ]
 
@@ -63,7 +65,8 @@ def _config(v: dict) -> EstimatorConfig:
     try:
         return EstimatorConfig(method=v['method'], ring_radius=v['ring_radius'],
                                dt=1.0 / v['rate'], accel_std=v['accel_std'],
-                               meas_std=v['meas_std'], min_sensors=v['min_sensors'])
+                               meas_std=v['meas_std'], min_sensors=v['min_sensors'],
+                               sensor_count=v['sensor_count'])
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
 

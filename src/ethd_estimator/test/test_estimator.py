@@ -103,3 +103,26 @@ def test_estimator_reports_base_frame_and_age():
     assert out.valid
     assert out.x == pytest.approx(0.011, abs=2e-4)
     assert est.tick(0.002).age == pytest.approx(0.002)
+
+
+@pytest.mark.parametrize('n', [8, 15, 17, 32])
+def test_scan_of_another_sensor_count_rejected(n):
+    est = FingerEstimator()
+    ring = RingSensors(count=n)
+    counts = ring.read((0.001, 0.0), 0.0075, None).astype(np.uint16)
+    assert not est.add_scan(counts, ring.angles, (0.0, 0.42), 0.0)
+    assert est.rejected_scans == 1
+    good = SENSORS.read((0.001, 0.0), 0.0075, None).astype(np.uint16)
+    assert est.add_scan(good, SENSORS.angles, (0.0, 0.42), 0.0)
+
+
+def test_counts_and_angles_must_match():
+    est = FingerEstimator()
+    good = SENSORS.read((0.001, 0.0), 0.0075, None).astype(np.uint16)
+    assert not est.add_scan(good, SENSORS.angles[:8], (0.0, 0.42), 0.0)
+
+
+def test_min_sensors_must_fit_the_ring():
+    with pytest.raises(ValueError, match='sensor_count'):
+        EstimatorConfig(min_sensors=20)
+    assert EstimatorConfig(sensor_count=32, min_sensors=20).min_sensors == 20

@@ -76,7 +76,7 @@ def run(scn: Scenario) -> RunLog:
     """Play one scenario headless; return its log."""
     device = DeviceParams()
     phys = Physics(device, scn.finger, scn.physics, scn.trajectory)
-    sensors = RingSensors(ring_radius=scn.physics.ring_radius)
+    sensors = RingSensors(ring_radius=scn.physics.ring_radius, count=scn.estimator.sensor_count)
     estimator = FingerEstimator(scn.estimator)
     controller = Controller(scn.controller, device.geometry)
     scene = scn.scene

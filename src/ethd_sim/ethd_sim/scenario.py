@@ -34,7 +34,6 @@ from ethd_controller.controller import (
     TORQUE_MAX,
     ControllerParams,
 )
-from ethd_device.device import SENSOR_COUNT
 from ethd_device.errors import ConfigError
 from ethd_device.paths import package_data
 from ethd_device.ring_sensors import COUNT_MAX
@@ -84,7 +83,8 @@ RANGES: dict[str, tuple[float, float]] = {
     'estimator.dt': _PERIOD,
     'estimator.accel_std': (1e-6, 1e4),
     'estimator.meas_std': (1e-9, 0.1),
-    'estimator.min_sensors': (3, SENSOR_COUNT),
+    'estimator.min_sensors': (3, 64),
+    'estimator.sensor_count': (3, 64),
     'estimator.calibration.gain': (1e-6, 100.0),
     'estimator.calibration.offset': (0.0, 0.01),
     'estimator.calibration.background': (0.0, COUNT_MAX - 1),
