@@ -26,6 +26,10 @@ sim's ground truth above 0.05 N; "F_e on" = |F_e| above 0.05 N):
 - ``ft_free_peak_n``: peak |F_t| in that free space. ``min_clearance_free_mm``: smallest gap
   between finger and ring inner surface there (< 0 means they touched).
 - ``fe_peak_n``: peak |F_e|.
+- ``fe_steady_ripple_n``: peak-to-peak |F_e| over the steady-contact window: the ticks of the
+  steady contact (the longest touch) at which the operator's target has been at rest for at
+  least 0.1 s (it moves less than 1 um per tick); NaN without such a window. A quantisation
+  limit cycle shows here.
 """
 
 from __future__ import annotations
@@ -39,6 +43,8 @@ from ethd_device.device import RING_RADIUS
 
 TOUCH_N = 0.05
 FE_ON_N = 0.05
+STEADY_SETTLE_S = 0.1   # s the target must have been at rest for the steady-contact window
+REST_STEP_M = 1e-6      # m per tick: the target is at rest below this
 
 
 def _edges(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -57,6 +63,43 @@ def _running_median(x: np.ndarray, width: int) -> np.ndarray:
 
 def _window(t: np.ndarray, t0: float, before: float, after: float) -> np.ndarray:
     return (t >= t0 - before) & (t <= t0 + after)
+
+
+def steady_window(cols: dict[str, np.ndarray]) -> np.ndarray:
+    """
+    Mask of the steady-contact window (see ``fe_steady_ripple_n``).
+
+    :param cols: a run's columns (``t``, ``fc_x``/``fc_y``, ``ref_x``/``ref_y``).
+    :return: a boolean mask over the ticks (all False when there is no steady contact).
+    """
+    t = cols['t']
+    mask = np.zeros(len(t), dtype=bool)
+    runs = _edges(np.hypot(cols['fc_x'], cols['fc_y']) > TOUCH_N)
+    if not runs or len(t) < 2:
+        return mask
+    start, end = max(runs, key=lambda r: r[1] - r[0])
+    step = np.hypot(np.diff(cols['ref_x']), np.diff(cols['ref_y']))
+    rest = np.concatenate(([False], step < REST_STEP_M))
+    dt = float(np.median(np.diff(t)))
+    settle = max(1, int(round(STEADY_SETTLE_S / dt)))
+    for a, b in _edges(rest):
+        lo, hi = max(a + settle, start), min(b, end)
+        if lo < hi:
+            mask[lo:hi] = True
+    return mask
+
+
+def fe_steady_ripple(cols: dict[str, np.ndarray]) -> float:
+    """
+    Peak-to-peak |F_e| (N) over the steady-contact window; NaN without one.
+
+    :param cols: a run's columns.
+    """
+    w = steady_window(cols)
+    if not w.any():
+        return math.nan
+    fe = np.hypot(np.nan_to_num(cols['fe_x'][w]), np.nan_to_num(cols['fe_y'][w]))
+    return float(fe.max() - fe.min())
 
 
 def compute_metrics(cols: dict[str, np.ndarray]) -> dict[str, Any]:
@@ -129,6 +172,7 @@ def compute_metrics(cols: dict[str, np.ndarray]) -> dict[str, Any]:
                   'min_clearance_free_mm'):
             out[k] = nan
     out['fe_peak_n'] = float(fe.max()) if len(fe) else nan
+    out['fe_steady_ripple_n'] = fe_steady_ripple(cols)
     out['stale_ticks'] = int(np.sum(cols['status'] == 1))
     return out
 

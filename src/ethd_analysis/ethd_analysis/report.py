@@ -83,6 +83,7 @@ TABLE_ROWS = (
     ('tracking_error_rms_mm', 'free-space tracking error RMS (mm)', '{:.2f}'),
     ('min_clearance_free_mm', 'min finger-ring clearance in free space (mm)', '{:.2f}'),
     ('fe_peak_n', 'peak F_e (N)', '{:.2f}'),
+    ('fe_steady_ripple_n', 'F_e ripple in steady contact, peak to peak (N)', '{:.3f}'),
 )
 
 
