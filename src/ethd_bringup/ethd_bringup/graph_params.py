@@ -35,7 +35,8 @@ def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> di
         'b_e': list(c.b_e), 'alpha': c.alpha, 'ring_radius': c.ring_radius,
         'finger_radius': c.finger_radius, 'finger_radius_max': c.finger_radius_max,
         'beta_floor': c.beta_floor, 'torque_limit': c.torque_limit,
-        'dx_filter_hz': c.dx_filter_hz, 'stale_timeout': c.stale_timeout,
+        'dx_filter_hz': c.dx_filter_hz, 'ring_vel_filter_hz': c.ring_vel_filter_hz,
+        'velocity_deadband': c.velocity_deadband, 'stale_timeout': c.stale_timeout,
         'measurement_timeout': c.measurement_timeout, 'rate': rate, **lock}
     return {
         'ethd_sim': {'scenario': str(scenario_file), 'exit_when_done': True, **lock},

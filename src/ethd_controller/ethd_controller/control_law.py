@@ -43,7 +43,7 @@ class LawInputs(NamedTuple):
     """What a law sees of one tick, after the controller's input checks (all finite)."""
 
     ring: Vec               # m, X_r/0 by forward kinematics of the encoders
-    ring_vel: Vec           # m/s, J q-dot
+    ring_vel: Vec           # m/s, V_r: J q-dot-hat (the controller's estimate)
     finger: Vec             # m, X_f/0 estimated
     finger_vel: Vec         # m/s, Kalman velocity V_f
     d_finger_center: float  # m, signed distance of the finger centre to the scene (inf: none)

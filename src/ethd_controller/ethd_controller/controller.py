@@ -12,7 +12,14 @@ change so that the change itself adds no spike.
 Derivatives (the ``s`` terms): the tracking-error rate is eps_X-dot = V_f - J q-dot - dX-dot,
 with V_f the Kalman velocity of the finger, q-dot the joint velocity from the drive, and
 dX-dot a first-order filtered difference of eq (4)'s term; the distance rates are
-d_f-dot = -n . V_f (switch law) and d_r-dot = -n_r . J q-dot (smooth law).
+d_f-dot = -n . V_f (switch law) and d_r-dot = -n_r . V_r (smooth law), with V_r the ring's
+velocity estimate J q-dot-hat: the encoder angles through a deadband of +-``velocity_deadband``
+(a little over half a count), differenced and low-passed at ``ring_vel_filter_hz``. In steady
+contact an encoder count flips back and forth; through the drive's q-dot (a plain filtered
+difference) and B_e (eq 10) that flip was a force ripple of 0.25 N at ~355 Hz (a quantisation
+limit cycle); the deadband removes it and adds half a count of delay in motion. Laws get V_r
+as ``LawInputs.ring_vel``; the tracking PD keeps the drive's q-dot (its joint-space damping
+B_t q-dot, eq 2, which is not re-differentiated).
 """
 
 from __future__ import annotations
@@ -50,6 +57,8 @@ class ControllerParams:
     torque_limit: float = DeviceParams().torque_limit  # N.m, each joint
     dt: float = 1.0 / CONTROL_RATE              # s
     dx_filter_hz: float = 50.0                  # Hz, cutoff of the dX-dot filter
+    ring_vel_filter_hz: float = 150.0           # Hz, cutoff of the ring-velocity estimate
+    velocity_deadband: float = 1e-4             # rad, encoder deadband of that estimate
     stale_timeout: float = 0.02                 # s, max age of joint/contact/finger messages
     measurement_timeout: float = 0.05           # s, max age of the last proximity measurement
 
@@ -67,11 +76,15 @@ class ControllerParams:
             if len(v) != 2 or not all(math.isfinite(x) and x >= 0 for x in v):
                 raise ConfigError(f'{name}: expected two finite numbers >= 0, got {v}')
         positive = ('alpha', 'ring_radius', 'finger_radius', 'finger_radius_max', 'torque_limit',
-                    'dt', 'dx_filter_hz', 'stale_timeout', 'measurement_timeout')
+                    'dt', 'dx_filter_hz', 'ring_vel_filter_hz', 'stale_timeout',
+                    'measurement_timeout')
         for name in positive:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ConfigError(f'{name}: expected a finite number > 0, got {v!r}')
+        w = self.velocity_deadband
+        if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+            raise ConfigError(f'velocity_deadband: expected a finite number >= 0, got {w!r}')
         if not 0.0 < self.beta_floor <= 1.0:
             raise ConfigError(f'beta_floor: expected 0 < value <= 1, got {self.beta_floor}')
         if self.finger_radius >= self.ring_radius:
@@ -133,6 +146,8 @@ class Controller:
         self._law: ControlLaw = get_law(self.params.mode)()
         self._dx_prev: tuple[float, float] | None = None
         self._dx_dot = (0.0, 0.0)
+        self._q_band: tuple[float, float] | None = None
+        self._dq_est = (0.0, 0.0)
 
     @property
     def mode(self) -> str:
@@ -149,11 +164,13 @@ class Controller:
         law = get_law(new.mode)() if new.mode != self.params.mode else self._law
         if new.mode != self.params.mode:
             self._dx_prev = None  # re-seed the dX-dot filter: no spike from the change
+            self._q_band = None  # and the ring-velocity estimate
         self.params, self._law = new, law
 
     def _zero(self, status: int, reason: str, ring: tuple[float, float],
               finger: tuple[float, float]) -> ControlOutput:
         self._dx_prev = None
+        self._q_band = None
         nan = math.nan
         return ControlOutput((0.0, 0.0), status, reason, self.params.mode, nan, nan, nan, nan,
                              (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), ring, finger, False)
@@ -189,7 +206,8 @@ class Controller:
         ring_vel = (jac[0] * inp.dq[0] + jac[1] * inp.dq[1],
                     jac[2] * inp.dq[0] + jac[3] * inp.dq[1])
         # the law-specific part: tracking gain, Delta X, F_e, reported distances and gains
-        dec = self._law.compute(p, LawInputs(ring, ring_vel, inp.finger, inp.finger_vel, d_fc,
+        v_r = self._ring_velocity(inp.q, inp.dq, jac)
+        dec = self._law.compute(p, LawInputs(ring, v_r, inp.finger, inp.finger_vel, d_fc,
                                              inp.n_finger, d_rc, inp.n_ring))
         gain, dx, fe = dec.gain, dec.delta_x, dec.env_force
         dx_dot = self._filter_dx(dx)
@@ -219,3 +237,34 @@ class Controller:
                         self._dx_dot[1] + a * (raw[1] - self._dx_dot[1]))
         self._dx_prev = dx
         return self._dx_dot
+
+    def _ring_velocity(self, q: tuple[float, float], dq: tuple[float, float],
+                       jac: tuple[float, float, float, float]) -> tuple[float, float]:
+        """
+        The ring's velocity estimate V_r = J q-dot-hat from the encoder angles.
+
+        Each angle goes through a deadband (backlash) of +-``velocity_deadband``: a flip of
+        one count back and forth moves nothing once the deadband exceeds half a count, while a
+        sustained motion passes with half a count of delay; its difference goes through a
+        first-order low-pass at ``ring_vel_filter_hz`` (matched pole). Seeded with the drive's
+        velocity on the first tick and after a reset (no spike from a mode change).
+
+        :param q: encoder angles of this tick, rad.
+        :param dq: the drive's joint velocities, rad/s (the seed).
+        :param jac: J(q), row-major.
+        :return: V_r, m/s.
+        """
+        p = self.params
+        w = p.velocity_deadband
+        if self._q_band is None:
+            self._q_band, self._dq_est = q, dq
+        else:
+            a = -math.expm1(-2.0 * math.pi * p.ring_vel_filter_hz * p.dt)
+            band = (min(max(self._q_band[0], q[0] - w), q[0] + w),
+                    min(max(self._q_band[1], q[1] - w), q[1] + w))
+            raw = ((band[0] - self._q_band[0]) / p.dt, (band[1] - self._q_band[1]) / p.dt)
+            d = self._dq_est
+            self._dq_est = (d[0] + a * (raw[0] - d[0]), d[1] + a * (raw[1] - d[1]))
+            self._q_band = band
+        d = self._dq_est
+        return (jac[0] * d[0] + jac[1] * d[1], jac[2] * d[0] + jac[3] * d[1])

@@ -73,6 +73,11 @@ PARAMS = [
           hi=100.0),
     Param('dx_filter_hz', D.dx_filter_hz, 'Hz, cut-off of the filtered difference of Delta X',
           lo=0.1, hi=10000.0),
+    Param('ring_vel_filter_hz', D.ring_vel_filter_hz, "Hz, cut-off of the ring's velocity "
+          'estimate V_r (eq 10: d_r-dot = -n_r . V_r)', lo=0.1, hi=10000.0),
+    Param('velocity_deadband', D.velocity_deadband, 'rad, encoder deadband of the ring velocity '
+          'estimate (a little over half a count: no limit cycle from a flipping count; 0: none)',
+          lo=0.0, hi=0.01),
     Param('stale_timeout', D.stale_timeout, 's, joint state / finger / contact older than '
           'this: zero torque', lo=1e-4, hi=10.0),
     Param('measurement_timeout', D.measurement_timeout, 's, last proximity measurement older '

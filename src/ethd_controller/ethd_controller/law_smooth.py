@@ -2,7 +2,8 @@
 The smooth law (eqs 9-10): tracking faded by the adaptive gain beta, force from the ring.
 
 d_f is computed with R_f,max and sets beta (eq 9); there is no Delta X; F_e is eq (10) on the
-ring's avatar (unilateral, d_r < 0) with d_r-dot = -n_r . J q-dot.
+ring's avatar (unilateral, d_r < 0) with d_r-dot = -n_r . V_r (the controller's ring-velocity
+estimate, see :mod:`ethd_controller.controller`).
 """
 
 from __future__ import annotations

@@ -1,9 +1,12 @@
 """
-The law registry changes no number: the paper's four headless runs are bit-identical.
+The law registry changes no number: the paper's switch-law headless runs are bit-identical.
 
 ``LegacyController`` is the controller's ``step`` as it was before the laws moved into their
-own modules (one ``if mode == 'switch'`` branch); the four scenarios run once with it and once
-with :class:`Controller`, and every logged column must be equal, element by element.
+own modules (one ``if mode == 'switch'`` branch); the switch-law scenarios (fig09-fig11) run
+once with it and once with :class:`Controller`, and every logged column must be equal, element
+by element. The smooth law (fig12) no longer is: its d_r-dot now comes from the controller's
+ring-velocity estimate (encoder deadband, issue 11), not from the drive's J q-dot as in the
+legacy step; with the deadband at 0 and the estimate's cut-off at the drive's it stays close.
 """
 
 import math
@@ -94,15 +97,36 @@ class LegacyController(Controller):
                              ring, inp.finger, tau != raw)
 
 
-@pytest.mark.parametrize('name', PAPER_SCENARIOS)
+SWITCH_SCENARIOS = [n for n in PAPER_SCENARIOS if load_scenario(n).controller.mode == 'switch']
+
+
+def test_the_switch_scenarios_are_the_three_paper_ones():
+    assert SWITCH_SCENARIOS == ['fig09_switch', 'fig10_switch_over', 'fig11_switch_under']
+
+
+@pytest.mark.parametrize('name', SWITCH_SCENARIOS)
 def test_headless_run_is_bit_identical_to_the_pre_registry_controller(name, monkeypatch):
     new = headless.run(load_scenario(name))
     monkeypatch.setattr(headless, 'Controller', LegacyController)
     old = headless.run(load_scenario(name))
-    assert old.modes == new.modes
+    assert old.labels == new.labels
     assert set(old.ticks) == set(new.ticks)
     for col, a in old.ticks.items():
         b = new.ticks[col]
         assert np.array_equal(a, b, equal_nan=True), col
         assert a.tobytes() == b.tobytes(), col  # also the bit patterns (NaNs, signed zeros)
     assert np.array_equal(old.scan_counts, new.scan_counts)
+
+
+def test_smooth_run_without_deadband_stays_close_to_the_legacy_controller(monkeypatch):
+    # the drive's velocity is the 150 Hz filtered difference of the same counts: with no
+    # deadband the controller's estimate is the same filter (matched pole vs the drive's form)
+    over = ['controller.velocity_deadband=0.0']
+    new = headless.run(load_scenario('fig12_smooth', over))
+    monkeypatch.setattr(headless, 'Controller', LegacyController)
+    old = headless.run(load_scenario('fig12_smooth', over))
+    fe_new = np.hypot(new.ticks['fe_x'], new.ticks['fe_y'])
+    fe_old = np.hypot(old.ticks['fe_x'], old.ticks['fe_y'])
+    assert np.nanmax(np.abs(fe_new - fe_old)) < 0.5
+    assert np.nanmax(np.hypot(new.ticks['ring_x'] - old.ticks['ring_x'],
+                              new.ticks['ring_y'] - old.ticks['ring_y'])) < 1e-4

@@ -115,3 +115,43 @@ def test_mode_change_between_ticks_has_no_extra_jump():
     after = c.step(state)
     fresh = Controller(ControllerParams(mode='smooth')).step(state)
     assert after.torque == pytest.approx(fresh.torque, abs=1e-9)
+
+
+def test_ring_velocity_estimate_ignores_a_flipping_count():
+    # issue 11: in steady contact one encoder count flips back and forth; the deadband keeps
+    # it out of eq (10)'s d_r-dot, so F_e does not ripple through B_e
+    res = DeviceParams().encoder_resolution
+    q0 = ik(DeviceParams().geometry, *WORKSPACE_CENTRE)
+    q0 = (round(q0[0] / res) * res, round(q0[1] / res) * res)
+    ctl = Controller(ControllerParams())
+    jac = (1.0, 0.0, 0.0, 1.0)
+    for k in range(200):
+        q = (q0[0], q0[1] + (res if k % 3 == 0 else 0.0))
+        v = ctl._ring_velocity(q, (0.0, 0.0), jac)
+        if k > 20:  # after the first tick's half-count settling
+            assert abs(v[0]) < 1e-6 and abs(v[1]) < 1e-6
+    plain = Controller(ControllerParams(velocity_deadband=0.0))
+    peak = 0.0
+    for k in range(200):
+        q = (q0[0], q0[1] + (res if k % 3 == 0 else 0.0))
+        peak = max(peak, abs(plain._ring_velocity(q, (0.0, 0.0), jac)[1]))
+    assert peak > 0.05  # rad/s: without the deadband the flip is a velocity
+
+
+def test_ring_velocity_estimate_follows_a_ramp():
+    res = DeviceParams().encoder_resolution
+    ctl = Controller(ControllerParams())
+    jac = (1.0, 0.0, 0.0, 1.0)
+    rate = 0.5  # rad/s: 3 counts per tick
+    for k in range(100):
+        q = round(1.0 + rate * k * 1e-3, 12)
+        v = ctl._ring_velocity((round(q / res) * res, 0.5), (rate, 0.0), jac)
+    assert v[0] == pytest.approx(rate, rel=0.1) and v[1] == 0.0
+
+
+@pytest.mark.parametrize('change', [{'velocity_deadband': -1e-4},
+                                    {'velocity_deadband': math.nan},
+                                    {'ring_vel_filter_hz': 0.0}])
+def test_ring_velocity_parameters_validated(change):
+    with pytest.raises(ConfigError):
+        ControllerParams(**change).validated()
