@@ -10,6 +10,7 @@ The ``ethd`` command line (pip-only install stand-in for ``ros2 run`` / ``ros2 b
     ethd run PKG EXE [args...]
     ethd smoke
     ethd bench
+    ethd sweep (KEY=V1,V2,... | --named NAME) [--law switch,smooth] [--out DIR] [--set k=v ...]
 """
 
 from __future__ import annotations
@@ -185,6 +186,39 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from tqdm import tqdm
+
+    from ethd_analysis.sweep import (
+        SweepSpec,
+        expand_grid,
+        load_sweep,
+        parse_assignment,
+        run_sweep,
+        write_sweep,
+    )
+    from ethd_device.errors import ConfigError
+    if (args.grid is None) == (args.named is None):
+        raise ConfigError('give either KEY=V1,V2,... or --named NAME')
+    if args.named is not None:
+        spec = load_sweep(args.named)
+    else:
+        key, values = parse_assignment(args.grid)
+        spec = SweepSpec(key=key, values=values, name=key)
+    if args.law:
+        spec = replace(spec, laws=tuple(x.strip() for x in args.law.split(',') if x.strip()))
+    spec = replace(spec, sets=(*spec.sets, *args.set)).validated()
+    n = len(expand_grid(spec))
+    with tqdm(total=n, desc=f'sweep {spec.name}', unit='run') as bar:
+        results = run_sweep(spec, workers=args.workers, progress=bar.update)
+    md, png = write_sweep(spec, results, Path(args.out))
+    print(md.read_text())
+    print(f'wrote {md} and {png}')
+    return 0
+
+
 def _deployment_arg(p: argparse.ArgumentParser) -> None:
     from ethd_bringup.nodes import DEPLOYMENTS, SEPARATE_MIN_CORES
     p.add_argument('--deployment', choices=DEPLOYMENTS, default='auto',
@@ -261,6 +295,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help='with --realtime: every lever one at a time, baseline to candidate')
     be.add_argument('--json', metavar='FILE', help='with --realtime: also write the report')
     be.set_defaults(func=_cmd_bench)
+    sw = sub.add_parser('sweep', help='a grid of headless runs: the paper claims per point')
+    sw.add_argument('grid', nargs='?', metavar='KEY=V1,V2,...',
+                    help='scenario key (dotted, or approach_speed) and its values')
+    sw.add_argument('--named', metavar='NAME',
+                    help='a bundled sweep (finger_radius, approach_speed) or a sweep YAML')
+    sw.add_argument('--law', metavar='LAWS', help='comma-separated laws (default both)')
+    sw.add_argument('--out', default='sweep', help='output directory (sweep.md, sweep.png)')
+    sw.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='a fixed scenario override for every run, repeatable')
+    sw.add_argument('--workers', type=int, default=None,
+                    help='processes (default: os.cpu_count())')
+    sw.set_defaults(func=_cmd_sweep)
     return p
 
 

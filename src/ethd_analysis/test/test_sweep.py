@@ -1,0 +1,89 @@
+"""Sweeps: grid expansion, the derived approach speed, a short sweep writes table and figure."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from ethd_analysis.sweep import (
+    SweepSpec,
+    expand_grid,
+    load_sweep,
+    named_sweeps,
+    parse_assignment,
+    point_scenario,
+    run_sweep,
+    set_approach_speed,
+    write_sweep,
+)
+from ethd_device.errors import ConfigError
+
+
+def test_parse_assignment():
+    assert parse_assignment('finger.radius=0.005, 0.0075,0.01') == (
+        'finger.radius', (0.005, 0.0075, 0.01))
+    with pytest.raises(ConfigError):
+        parse_assignment('finger.radius')
+    with pytest.raises(ConfigError):
+        parse_assignment('finger.radius=0.005,,0.01')
+
+
+def test_grid_is_laws_times_values_with_fixed_overrides():
+    spec = SweepSpec('finger.radius', (0.005, 0.01), ('switch', 'smooth'), ('duration=1',),
+                     {'switch': ('controller.finger_radius=0.0075',)})
+    grid = expand_grid(spec)
+    assert [(g.law, g.value) for g in grid] == [('switch', 0.005), ('switch', 0.01),
+                                                ('smooth', 0.005), ('smooth', 0.01)]
+    assert grid[0].scenario == 'fig09_switch' and grid[2].scenario == 'fig12_smooth'
+    assert grid[1].overrides == ('controller.mode=switch', 'duration=1',
+                                 'controller.finger_radius=0.0075', 'finger.radius=0.01')
+    assert grid[3].overrides[-1] == 'finger.radius=0.01'
+    scn = point_scenario(grid[1])
+    assert scn.finger.radius == 0.01 and scn.controller.finger_radius == 0.0075
+    assert scn.duration == 1.0
+
+
+def test_bad_law_rejected():
+    with pytest.raises(ConfigError):
+        expand_grid(SweepSpec('finger.radius', (0.005,), ('fuzzy',)))
+
+
+def test_approach_speed_rescales_the_approach_segment():
+    data = {'duration': 4.5, 'trajectory': [[0.0, -0.03, 0.42], [0.3, -0.03, 0.42],
+                                            [2.0, 0.045, 0.42], [2.6, 0.045, 0.42]]}
+    set_approach_speed(data, 0.45)
+    seg = data['trajectory'][2][0] - data['trajectory'][1][0]
+    assert seg == pytest.approx(1.875 * 0.075 / 0.45)
+    assert data['trajectory'][3][0] - data['trajectory'][2][0] == pytest.approx(0.6)
+    assert data['duration'] == pytest.approx(4.5 + seg - 1.7)
+    grid = expand_grid(SweepSpec('approach_speed', (0.45,), ('smooth',)))
+    scn = point_scenario(grid[0])
+    peak = max(math.hypot(*scn.trajectory.at(0.3 + k * 1e-3)[2:]) for k in range(400))
+    assert peak == pytest.approx(0.45, rel=1e-3)
+    with pytest.raises(ConfigError):
+        set_approach_speed(data, 0.0)
+
+
+def test_named_sweeps_load():
+    assert {'finger_radius', 'approach_speed'} <= set(named_sweeps())
+    fr = load_sweep('finger_radius')
+    assert fr.key == 'finger.radius' and min(fr.values) == 0.004 and max(fr.values) == 0.011
+    assert fr.law_sets['switch'] == ('controller.finger_radius=0.0075',)
+    assert max(load_sweep('approach_speed').values) == 0.45
+    expand_grid(fr)
+    for p in expand_grid(load_sweep('approach_speed')):
+        point_scenario(p)
+
+
+def test_two_point_sweep_runs_and_writes_both_files(tmp_path):
+    spec = SweepSpec('finger.radius', (0.006, 0.009), ('smooth',), ('duration=0.2',),
+                     name='short')
+    done = []
+    results = run_sweep(spec, workers=2, progress=done.append)
+    assert len(results) == 2 and len(done) == 2
+    assert [r['value'] for r in results] == [0.006, 0.009]
+    md, png = write_sweep(spec, results, tmp_path / 'out')
+    text = md.read_text()
+    assert '| smooth | 0.006 |' in text and 'F_e steady ripple' in text
+    assert png.stat().st_size > 5_000
