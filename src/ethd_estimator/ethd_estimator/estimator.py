@@ -4,6 +4,12 @@ The finger estimator: raw proximity counts -> finger centre (ring and base frame
 Pipeline per scan: counts -> distances (calibration) -> contour points -> centre (polygon or
 circle fit) in the ring frame -> base frame by adding the ring centre X_r/0 (forward kinematics
 of the joint angles at the scan) -> Kalman update. Per control tick: Kalman predict and report.
+
+The default is the circle fit: with the finger against the ring (sensors near the contact
+saturated, the contour cut by the ring) it is less biased than the paper's polygon (touching:
+within 0.3 mm for 7.5 and 10 mm fingers, the polygon 0.29 and 0.25 mm; with the pad pressed
+2 mm, -0.9 / -1.0 mm against -1.1 / -1.2 mm), and with a 5 mm finger the switch law does not
+fall into the sustained oscillation it shows with the polygon (``test_estimator_in_contact``).
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ METHODS = ('polygon', 'circle_fit')
 class EstimatorConfig:
     """Settings of the estimator."""
 
-    method: str = 'polygon'         # 'polygon' (the paper) or 'circle_fit'
+    method: str = 'circle_fit'      # 'circle_fit' (default) or 'polygon' (the paper's)
     ring_radius: float = RING_RADIUS
     dt: float = 1.0 / CONTROL_RATE  # s
     accel_std: float = 10.0         # m/s^2, Kalman process noise

@@ -40,8 +40,9 @@ METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.M
 D = EstimatorConfig()
 
 PARAMS = [
-    Param('method', D.method, 'polygon: centre of the polygon of the contour points (the '
-          'paper); circle_fit: least-squares circle (also estimates the radius)',
+    Param('method', D.method, 'circle_fit: least-squares circle (also estimates the radius; '
+          'less biased with the finger against the ring); polygon: centre of the polygon of '
+          'the contour points (the paper)',
           choices=tuple(METHOD_IDS)),
     Param('min_sensors', D.min_sensors, 'fewest usable sensors for a scan to be used', lo=3,
           hi=64),

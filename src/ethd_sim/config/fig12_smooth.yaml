@@ -9,7 +9,7 @@ controller:
 finger:
   radius: 0.0075
 estimator:
-  method: polygon
+  method: circle_fit   # the default; the paper used the polygon
 sensors:
   noise: true
 # operator's target, base frame [t s, x m, y m]: approach, push 30 mm past the wall, release
