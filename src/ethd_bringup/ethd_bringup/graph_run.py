@@ -16,6 +16,7 @@ from collections.abc import Iterator
 import contextlib
 from pathlib import Path
 import signal
+import threading
 import time
 from typing import Any
 
@@ -201,6 +202,9 @@ class Interrupted(EthdError):
 @contextlib.contextmanager
 def _no_sigint() -> Iterator[None]:
     """Ignore SIGINT while the nodes stop (a second Ctrl-C must not abandon them)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # only the main thread gets signals (and may set their handlers)
+        return
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield

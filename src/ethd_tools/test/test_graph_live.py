@@ -130,7 +130,9 @@ def test_lockstep_graph_rates_mode_flip_and_bad_parameters(lockstep_graph):
                             ('alpha', '.nan', 'nan'),
                             ('k_t', '[20.0, -1.0]', 'below the minimum'),
                             ('alpha', 'abc', 'type'),
-                            ('finger_radius_max', '0.02', 'must not exceed ring_radius'),
+                            ('finger_radius_max', '0.02', 'out of range'),
+                            # in range, but the core's cross-check refuses it
+                            ('finger_radius', '0.012', 'must be smaller than ring_radius'),
                             ('rate', '500.0', 'read-only')):
         ok, reason = pc.set(name, text)
         assert not ok and why in reason.lower(), (name, reason)
