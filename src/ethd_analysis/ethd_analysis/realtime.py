@@ -151,8 +151,9 @@ def analyse_timing(data: dict[str, dict[str, np.ndarray]],
                 seen = _first_at_or_after(js_st, js_rx, scans)
                 ok = exact & (np.abs(near - scans) < 20_000)   # the scan's step was recorded
                 lat = (got - seen)[ok] * 1e-9
-                out['sensor_to_torque_latency_ms'] = {**_spread(lat[np.isfinite(lat)]),
-                                                      'n': int(np.isfinite(lat).sum())}
+                # a torque received before its scan's step: a pairing broken by lost messages
+                lat = lat[np.isfinite(lat) & (lat >= 0)]
+                out['sensor_to_torque_latency_ms'] = {**_spread(lat), 'n': int(len(lat))}
     per_topic = {}
     rx_all = np.concatenate([d['rx'] for d in data.values() if len(d['rx'])])
     rx_span = (rx_all.max() - rx_all.min()) * 1e-9 if len(rx_all) else math.nan

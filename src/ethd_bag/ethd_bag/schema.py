@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cache
 import re
 from typing import Any
 
@@ -144,6 +145,7 @@ def label_path(spec: str | Enum) -> str:
     return spec.path if isinstance(spec, Enum) else spec
 
 
+@cache
 def parse_path(path: str) -> tuple[str, str | int | None]:
     """
     Split a field path into its top field and what is taken from it.
@@ -160,13 +162,19 @@ def parse_path(path: str) -> tuple[str, str | int | None]:
 
 def _value(fields: Mapping[str, Any], path: str) -> Any:
     """A field path's value in message-shaped values (points as (x, y[, z]) or objects)."""
-    top, sub = parse_path(path)
+    return _parsed_value(fields, *parse_path(path))
+
+
+def _parsed_value(fields: Mapping[str, Any], top: str, sub: str | int | None) -> Any:
     v = fields[top]
     if sub is None:
         return v
-    if isinstance(sub, int):
+    if type(sub) is int:
         return v[sub]
-    if isinstance(v, Mapping):
+    kind = type(v)   # the common concrete types first: the ABC checks cost 1 us each
+    if kind is tuple or kind is list:
+        return v[_POINTS[sub]]
+    if kind is dict or isinstance(v, Mapping):
         return v[sub]
     if isinstance(v, Sequence):
         return v[_POINTS[sub]]
@@ -190,9 +198,11 @@ class TickColumns:
         self.topics = tuple(tick_topics() if topics is None else topics)
         self.columns = {c: np.zeros(n) for c in tick_columns(self.topics)}
         self.labels: dict[str, list[str]] = {c: [''] * n for c in tick_labels(self.topics)}
-        self._cols = [(t.name, c, p) for t in self.topics for c, p in t.columns.items()]
-        self._labels = [(t.name, c, label_path(s)) for t in self.topics
-                        for c, s in t.labels.items()]
+        # paths parsed once: the headless runner fills these 4,500 times a scenario
+        self._cols = [(t.name, self.columns[c], *parse_path(p)) for t in self.topics
+                      for c, p in t.columns.items()]
+        self._labels = [(t.name, self.labels[c], *parse_path(label_path(s)))
+                        for t in self.topics for c, s in t.labels.items()]
 
     def add(self, k: int, t: float, published: Mapping[str, Mapping[str, Any]]) -> None:
         """
@@ -201,10 +211,10 @@ class TickColumns:
         :param published: topic name -> its message's fields (every topic of this table).
         """
         self.columns['t'][k] = t
-        for topic, col, path in self._cols:
-            self.columns[col][k] = _value(published[topic], path)
-        for topic, col, path in self._labels:
-            self.labels[col][k] = str(_value(published[topic], path))
+        for topic, column, top, sub in self._cols:
+            column[k] = _parsed_value(published[topic], top, sub)
+        for topic, labels, top, sub in self._labels:
+            labels[k] = str(_parsed_value(published[topic], top, sub))
 
 
 def normalise_namespace(namespace: str | None) -> str:
