@@ -57,14 +57,15 @@ def ros_args(namespace: str = '') -> list[str]:
 
 def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
             param_overrides: dict[str, dict[str, Any]] | None = None,
-            record: bool = True, namespace: str = '', deployment: str = 'separate'
-            ) -> tuple[Any, Path]:
+            record: bool = True, namespace: str = '', deployment: str = 'separate',
+            own: tuple[str, ...] = ()) -> tuple[Any, Path]:
     """
     Write ``DIR/<scenario>/{scenario.yaml, params.yaml}`` for a graph run.
 
     :param record: a recorder will run (the sim waits for its subscription too).
     :param namespace: the graph's namespace ('' or e.g. '/left').
     :param deployment: 'separate', 'composed' or 'auto' (see :func:`start_graph`).
+    :param own: composed: executables that still run in their own process.
     :return: the scenario and its run directory.
     """
     scn = load_scenario(name, overrides or [])
@@ -75,7 +76,7 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     params = node_parameters(scn, scen_file.resolve(), timing)
     # joint_states subscribers before step 0: estimator, env, controller (+ recorder)
     params['ethd_sim']['wait_subscribers'] = joint_state_subscribers(
-        resolve_deployment(deployment), record)
+        resolve_deployment(deployment), record, own)
     # and every node's inputs matched (and the recorder's): no message of step 0 is lost
     params['ethd_sim']['wait_for_nodes'] = ','.join(
         [pkg for pkg, _ in GRAPH] + ([RECORDER_NODE] if record else []))
@@ -103,7 +104,7 @@ def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = 
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
                 env: dict[str, str] | None = None, namespace: str = '',
                 deployment: str = 'separate', recorder_nice: int | None = None,
-                local_bus: bool = True) -> list[NodeProcess]:
+                local_bus: bool = True, own: tuple[str, ...] = ()) -> list[NodeProcess]:
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
 
@@ -116,6 +117,8 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     :param recorder_nice: lower the recorder's priority by this much (default: 5 in real
         time, so the loop comes first; 0 in lockstep).
     :param local_bus: composed: hand messages between the nodes over in-process.
+    :param own: composed: executables of the graph that still run in their own process (e.g.
+        one to stop and restart); must be the ones given to :func:`prepare`.
 
     In real time and composed, the two processes of the loop (sim and composed nodes) ask for
     SCHED_FIFO priority :data:`REALTIME_PRIORITY` (refused without the right: logged, normal
@@ -138,8 +141,10 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
             procs.append(start(*RECORDER, nice + recorder_args(d, timing, storage, namespace),
                                logs, env))
         if deployment == 'composed':
-            procs.append(start(*COMPOSED, ([] if local_bus else ['--no-local-bus']) + args,
-                               logs, env))
+            inside = [exe for _, exe in GRAPH if exe not in own]
+            procs.append(start(*COMPOSED, ['--nodes', ','.join(inside)]
+                               + ([] if local_bus else ['--no-local-bus']) + args, logs, env))
+            procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH if exe in own]
         else:
             procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH]
         procs.append(start(*SIM, args, logs, env))

@@ -39,7 +39,15 @@ def resolve_deployment(deployment: str, cores: int | None = None) -> str:
     return 'separate' if (cores or os.cpu_count() or 1) >= SEPARATE_MIN_CORES else 'composed'
 
 
-def joint_state_subscribers(deployment: str, record: bool) -> int:
-    """DDS subscribers of joint_states the sim waits for before step 0."""
-    # composed: the control nodes share one subscription (the in-process bus)
-    return (1 if deployment == 'composed' else 3) + (1 if record else 0)
+def joint_state_subscribers(deployment: str, record: bool, own: tuple[str, ...] = ()) -> int:
+    """
+    DDS subscribers of joint_states the sim waits for before step 0.
+
+    :param own: composed: executables of :data:`GRAPH` that still run in their own process.
+    """
+    readers = {'estimator', 'virtual_env', 'controller'}  # the nodes that tick on it
+    if deployment != 'composed':
+        return len(readers) + (1 if record else 0)
+    # composed: the composed readers share one subscription (the in-process bus)
+    alone = readers & set(own)
+    return (1 if readers - alone else 0) + len(alone) + (1 if record else 0)

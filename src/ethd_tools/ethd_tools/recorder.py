@@ -249,8 +249,14 @@ def main(argv: list[str] | None = None) -> int:
         except (FileExistsError, OSError, ValueError) as exc:
             print(f'record: error: {exc}', file=sys.stderr)
             return 2
-        ex = make_executor()  # EventsExecutor: half the CPU per message; no MessageInfo, so
-        ex.add_node(node)      # 'receive' stamps are taken when the callback runs
+        # receive stamps need rclpy's MessageInfo, which only the SingleThreadedExecutor passes
+        # (the EventsExecutor would stamp when the callback runs: its lag would enter the bag)
+        if args.stamps == 'receive':
+            from rclpy.executors import SingleThreadedExecutor
+            ex = SingleThreadedExecutor()
+        else:
+            ex = make_executor()  # EventsExecutor: about half the CPU per message
+        ex.add_node(node)
         if args.nice:
             try:
                 os.nice(args.nice)

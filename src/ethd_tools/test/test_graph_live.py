@@ -166,12 +166,16 @@ def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph, vi
 
 
 def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
-    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'], record=False)
-    procs = start_graph(d, 'realtime', record=False)
+    # the deployment ethd up chooses on 2 cores, with the estimator in a process of its own
+    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'], record=False,
+                   deployment='composed', own=('estimator',))
+    procs = start_graph(d, 'realtime', record=False, deployment='composed', own=('estimator',))
     obs = Observer('ethd_test_realtime', ('/ethd/controller_state', '/ethd/finger'))
     try:
         def running():
-            return sum(x.status == 0 and abs(x.torque[0]) > 0 for x in obs.states()) >= 200
+            # and this observer matched the estimator too: its last estimate is measured below
+            return (sum(x.status == 0 and abs(x.torque[0]) > 0 for x in obs.states()) >= 200
+                    and len(obs.got['/ethd/finger']) >= 100)
         assert obs.spin(60.0, running), 'control never ran'
         est = next(p for p in procs if p.name == 'estimator')
         with obs.spinning():
