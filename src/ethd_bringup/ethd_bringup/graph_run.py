@@ -96,8 +96,11 @@ def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = 
     """
     wait = [t.name for t in TOPICS] + [MARKERS[0]] + (
         [CLOCK[0]] if timing == 'lockstep' else [])
+    # real time: the EventsExecutor (the SingleThreadedExecutor's exact receive stamps cost 60 %
+    # of a core at 1 kHz x 7 topics, measured: the loop then misses periods on 2 cores)
     args = ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
-            '--stamps', 'header' if timing == 'lockstep' else 'receive', '--wait-topics', *wait]
+            '--stamps', 'header' if timing == 'lockstep' else 'receive',
+            '--executor', 'events', '--wait-topics', *wait]
     return args + (ros_args(namespace) if normalise_namespace(namespace) else [])
 
 

@@ -116,6 +116,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument('--wait-topics', nargs='+', default=[], metavar='TOPIC',
                     help="announce 'ethd_recorder' on /ethd_graph/ready (latched) once each of "
                          'these topics has a matched publisher (the sim can wait for it)')
+    ap.add_argument('--executor', choices=('single', 'events'), default='single',
+                    help="single (default): receive stamps are DDS's own (rclpy's MessageInfo); "
+                         'events: about half the CPU per message, but receive stamps are taken '
+                         "when the callback runs (the recorder's own lag enters them): for 1 kHz "
+                         'real-time runs on few cores')
     ap.add_argument('--nice', type=int, default=0, metavar='N',
                     help="lower the recorder's priority by N (0-19): the control loop first")
     ap.add_argument('--drain', type=float, default=0.5, metavar='S',
@@ -249,13 +254,12 @@ def main(argv: list[str] | None = None) -> int:
         except (FileExistsError, OSError, ValueError) as exc:
             print(f'record: error: {exc}', file=sys.stderr)
             return 2
-        # receive stamps need rclpy's MessageInfo, which only the SingleThreadedExecutor passes
-        # (the EventsExecutor would stamp when the callback runs: its lag would enter the bag)
-        if args.stamps == 'receive':
+        if args.executor == 'single':
             from rclpy.executors import SingleThreadedExecutor
             ex = SingleThreadedExecutor()
         else:
-            ex = make_executor()  # EventsExecutor: about half the CPU per message
+            os.environ['ETHD_EXECUTOR'] = 'events'
+            ex = make_executor()
         ex.add_node(node)
         if args.nice:
             try:
