@@ -85,6 +85,11 @@ class Observer:
         return [m for _, m in self.got['/ethd/controller_state']]
 
 
+# Real-time tests depend on the shared 2-core machine's load: they pass alone every time, and
+# in a full suite run now and then one falls behind; rerun (pytest-rerunfailures) up to twice.
+REALTIME_RERUNS = pytest.mark.flaky(reruns=2, reruns_delay=2)
+
+
 @pytest.fixture(scope='module')
 def ros():
     rclpy.init()
@@ -165,6 +170,7 @@ def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph, vi
     assert set(codes.values()) == {0}, codes
 
 
+@REALTIME_RERUNS
 def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
     # the deployment ethd up chooses on 2 cores, with the estimator in a process of its own
     _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'], record=False,
@@ -239,6 +245,7 @@ def test_serial_backend_node_publishes_only_good_frames(ros, tmp_path):
     assert '1 bad CRC' in log and 'garbage bytes skipped' in log
 
 
+@REALTIME_RERUNS
 def test_composed_realtime_runs_and_picks_up_a_restarted_sim(ros, tmp_path):
     """The deployment ``ethd up --realtime`` chooses on 2 cores: the sim killed, restarted."""
     from ethd_bringup.graph_run import ros_args

@@ -24,6 +24,10 @@ from rosbags.highlevel import AnyReader
 from ethd_bringup.experiment import run_headless
 from ethd_bringup.process import start
 
+# Timing and matching of separate processes on the shared 2-core machine: these pass alone
+# every time and now and then fall behind in a full suite run; rerun up to twice.
+pytestmark = pytest.mark.flaky(reruns=2, reruns_delay=2)
+
 PUBLISHER = textwrap.dedent("""
     import sys, time
     import rclpy
