@@ -13,8 +13,12 @@ setup:
 run: setup
 	@$(ENV) python -m ethd_tools.cli experiment --all --out $(OUT) --compare-headless
 
+# the graph test files each in a pytest process of their own: its own ROS domain (conftest.py)
+# and a fresh rclpy, so that no file's processes or DDS state reach the next one
 test: setup
-	@$(ENV) ruff check . && python -m pytest -q
+	@$(ENV) ruff check . && python -m pytest -q --ignore=src/ethd_tools/test && \
+	fail=0; for f in src/ethd_tools/test/test_*.py; do python -m pytest -q "$$f" || fail=1; done; \
+	exit $$fail
 
 lint: setup
 	@$(ENV) ruff check .

@@ -179,7 +179,10 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             if close is not None:
                 close()
             node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            rclpy.try_shutdown()
+        except RuntimeError:  # rclpy's own signal handler shut the context down meanwhile
+            pass
     if code:
         sys.exit(code)
 
