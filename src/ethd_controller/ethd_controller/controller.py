@@ -69,6 +69,8 @@ from ethd_device.five_bar import FiveBarGeometry, fk_jacobian
 MODES = law_names()
 #: frames of eq (5)'s tracking error (see the module docstring)
 TRACKING_FRAMES = ('base', 'relative')
+#: how the laws take the "s" of eqs (2) and (6) (see the module docstring)
+DERIVATIVES = ('estimate', 'difference')
 STATUS_OK, STATUS_STALE, STATUS_INVALID, STATUS_TIMING = 0, 1, 2, 3
 #: s of zero torque in a row after which control resumes through the torque ramp: the device
 #: may have drifted by then (a tick or two of a refused input cannot move it noticeably)
@@ -119,6 +121,8 @@ class ControllerParams:
     timing_recover: float = 0.25                # s in bound before torque comes back
     torque_ramp: float = 0.1                    # s, torque ramp after a timing fallback
     tracking_frame: str = 'base'                # eq (5): 'base' or 'relative' (the paper's)
+    derivative: str = 'estimate'                # eqs (2), (6): 'estimate' or 'difference'
+    derivative_filter_hz: float = 1000.0        # Hz, cut-off of the differences' low-pass
     finger_radius_source: str = 'fixed'         # R_f of the switch law: 'fixed' or 'estimated'
     radius_min_sensors: int = 8                 # the radius gate: fewest sensors in the fit
     radius_max_residual: float = 3e-4           # m, the radius gate: largest RMS fit residual
@@ -141,7 +145,8 @@ class ControllerParams:
             if len(v) != 2 or not all(math.isfinite(x) and x >= 0 for x in v):
                 raise ConfigError(f'{name}: expected two finite numbers >= 0, got {v}')
         positive = ('alpha', 'ring_radius', 'finger_radius', 'finger_radius_max', 'torque_limit',
-                    'dt', 'dx_filter_hz', 'ring_vel_filter_hz', 'stale_timeout',
+                    'dt', 'dx_filter_hz', 'ring_vel_filter_hz', 'derivative_filter_hz',
+                    'stale_timeout',
                     'measurement_timeout', 'timing_margin', 'timing_window')
         for name in positive:
             v = getattr(self, name)
@@ -163,6 +168,9 @@ class ControllerParams:
         if self.tracking_frame not in TRACKING_FRAMES:
             raise ConfigError(f'tracking_frame: must be one of {list(TRACKING_FRAMES)}, got '
                               f"'{self.tracking_frame}'")
+        if self.derivative not in DERIVATIVES:
+            raise ConfigError(f'derivative: must be one of {list(DERIVATIVES)}, got '
+                              f"'{self.derivative}'")
         if self.finger_radius_source not in RADIUS_SOURCES:
             raise ConfigError(f'finger_radius_source: must be one of {list(RADIUS_SOURCES)}, '
                               f"got '{self.finger_radius_source}'")
@@ -301,6 +309,9 @@ class Controller:
         self._law: ControlLaw = get_law(self.params.mode)()
         self._dx_prev: tuple[float, float] | None = None
         self._dx_dot = (0.0, 0.0)
+        # derivative 'difference': last tick's eps_X, X_f/0 and their filtered differences;
+        # None re-seeds them from the estimate (no spike)
+        self._diff_prev: tuple[tuple[float, float], ...] | None = None
         self._q_band: tuple[float, float] | None = None
         self._dq_est = (0.0, 0.0)
         self._inertias = Inertias.at_workspace_centre(DeviceParams(geometry=self.geometry))
@@ -339,6 +350,9 @@ class Controller:
         if new.mode != self.params.mode:
             self._dx_prev = None  # re-seed the dX-dot filter: no spike from the change
             self._q_band = None  # and the ring-velocity estimate
+        if (new.mode, new.tracking_frame, new.derivative) != \
+                (self.params.mode, self.params.tracking_frame, self.params.derivative):
+            self._diff_prev = None  # and the differences
         was = self.params.finger_radius_source
         self.params, self._law = new, law
         self._radius.configure(new.radius_gate(), new.dt)
@@ -354,6 +368,7 @@ class Controller:
               finger: tuple[float, float]) -> ControlOutput:
         self._dx_prev = None
         self._q_band = None
+        self._diff_prev = None
         self._observer.reset()
         self._pressed = False
         nan = math.nan
@@ -484,14 +499,27 @@ class Controller:
         rs = self._update_radius(inp) if p.finger_radius_source == 'estimated' \
             else self._radius_state
         r_f = self._rf_used()
-        dec = self._law.compute(p, LawInputs(ring, v_r, inp.finger, inp.finger_vel, d_fc,
+        diff = p.derivative == 'difference'
+        prev = self._diff_prev if diff else None
+        v_f = inp.finger_vel
+        if prev is not None:  # eq (6)'s B_e s: d_f-dot = -n . V_f, V_f differenced
+            a = p.dt / (p.dt + 1.0 / (2.0 * math.pi * p.derivative_filter_hz))
+            v_f = (prev[3][0] + a * ((inp.finger[0] - prev[1][0]) / p.dt - prev[3][0]),
+                   prev[3][1] + a * ((inp.finger[1] - prev[1][1]) / p.dt - prev[3][1]))
+        dec = self._law.compute(p, LawInputs(ring, v_r, inp.finger, v_f, d_fc,
                                              inp.n_finger, d_rc, inp.n_ring, r_f))
         gain, dx, fe = dec.gain, dec.delta_x, dec.env_force
         dx_dot = self._filter_dx(dx)
         e_x = laws.tracking_error_relative(inp.finger_rel, dx) if relative else \
             laws.tracking_error(ring, inp.finger, dx)
-        e_x_dot = (inp.finger_vel[0] - ring_vel[0] - dx_dot[0],
-                   inp.finger_vel[1] - ring_vel[1] - dx_dot[1])
+        if prev is None:
+            e_x_dot = (inp.finger_vel[0] - ring_vel[0] - dx_dot[0],
+                       inp.finger_vel[1] - ring_vel[1] - dx_dot[1])
+        else:  # eq (2)'s B_t s: the error differenced
+            e_x_dot = (prev[2][0] + a * ((e_x[0] - prev[0][0]) / p.dt - prev[2][0]),
+                       prev[2][1] + a * ((e_x[1] - prev[0][1]) / p.dt - prev[2][1]))
+        if diff:
+            self._diff_prev = (e_x, inp.finger, e_x_dot, v_f)
         tau_t = laws.pd_torque(p.k_t, p.b_t, laws.solve2(jac, e_x), laws.solve2(jac, e_x_dot))
         tau_t = (gain * tau_t[0], gain * tau_t[1])
         tau_e = laws.transpose_mul(jac, fe)

@@ -35,6 +35,7 @@ from sensor_msgs.msg import JointState
 from ethd_controller.control_law import law_names
 from ethd_controller.controller import (
     AGE_EPSILON,
+    DERIVATIVES,
     FINGER_RADIUS_RANGE,
     MODES,
     PASSIVITY_DAMPING_RANGE,
@@ -115,6 +116,12 @@ PARAMS = [
           '(encoders); relative: eps_X = X_f/r, the finger relative to the ring from the ring '
           "sensors (the estimator's position_ring), as the paper writes it",
           choices=TRACKING_FRAMES),
+    Param('derivative', D.derivative, "the s of eqs (2) and (6): estimate: the Kalman "
+          "filter's velocity (eps_X-dot = V_f - J q-dot - dX-dot, d_f-dot = -n . V_f); "
+          'difference: eps_X and the finger estimate differenced tick to tick, low-passed at '
+          'derivative_filter_hz', choices=DERIVATIVES),
+    Param('derivative_filter_hz', D.derivative_filter_hz, 'Hz, cut-off of the low-pass on '
+          'those differences (derivative difference)', lo=0.1, hi=10000.0),
     Param('finger_radius_source', D.finger_radius_source, "the switch law's R_f: fixed: "
           'finger_radius; estimated: the gated, filtered circle-fit radius of ethd/finger, '
           'handed over once confident, frozen while the finger is against the ring, '

@@ -225,3 +225,62 @@ def test_relative_frame_needs_a_finite_offset():
     assert ctl.step(inputs(-0.03, -0.03)).status == STATUS_INVALID  # finger_rel NaN
     with pytest.raises(ConfigError, match='tracking_frame'):
         ControllerParams(tracking_frame='world').validated()
+
+
+def _pd(eps, eps_dot, ring_x=-0.03):
+    """tau_t of eq (2) for a Cartesian error and its derivative at ring_x (hand computed)."""
+    from ethd_controller import laws
+    from ethd_device.five_bar import fk_jacobian
+    _, j = fk_jacobian(GEOM, *ik(GEOM, ring_x, WORKSPACE_CENTRE[1]))
+    e, ed = laws.solve2(j, eps), laws.solve2(j, eps_dot)
+    p = ControllerParams()
+    return (p.k_t[0] * e[0] + p.b_t[0] * ed[0], p.k_t[1] * e[1] + p.b_t[1] * ed[1])
+
+
+def test_difference_derivative_is_the_filtered_difference_of_the_error():
+    """Eq (2)'s s with derivative difference: is the error's low-passed backward difference."""
+    p = ControllerParams(tracking_frame='relative', derivative='difference',
+                         derivative_filter_hz=50.0)
+    ctl = Controller(p)
+    # first tick: seeded from the estimate (finger_vel = 0, ring at rest): no D term, no spike
+    out = ctl.step(inputs(-0.03, -0.03, finger_rel=(0.001, 0.0), finger_vel=(0.3, 0.0)))
+    assert out.torque == pytest.approx(_pd((0.001, 0.0), (0.3, 0.0)), rel=1e-9)
+    a = p.dt / (p.dt + 1.0 / (2.0 * math.pi * 50.0))
+    rate = 0.3 + a * ((0.0015 - 0.001) / p.dt - 0.3)  # the filter moves from its seed
+    out = ctl.step(inputs(-0.03, -0.03, finger_rel=(0.0015, 0.0), finger_vel=(0.9, 0.0)))
+    assert out.torque == pytest.approx(_pd((0.0015, 0.0), (rate, 0.0)), rel=1e-9)
+    est = Controller(ControllerParams(tracking_frame='relative'))  # the estimate's velocity
+    est.step(inputs(-0.03, -0.03, finger_rel=(0.001, 0.0)))
+    out = est.step(inputs(-0.03, -0.03, finger_rel=(0.0015, 0.0), finger_vel=(0.2, 0.0)))
+    assert out.torque == pytest.approx(_pd((0.0015, 0.0), (0.2, 0.0)), rel=1e-9)
+
+
+def test_difference_derivative_of_the_wall_distance():
+    """Eq (6)'s B_e s d_f from the finger estimate's difference, not the filter's velocity."""
+    p = ControllerParams(mode='switch', derivative='difference', derivative_filter_hz=1e4)
+    ctl = Controller(p)
+    ctl.step(inputs(0.009, 0.0045, finger_vel=(0.0, 0.0)))  # 1.5 mm into the wall
+    out = ctl.step(inputs(0.0091, 0.0045, finger_vel=(-0.5, 0.0)))  # 0.1 mm deeper in 1 ms
+    a = p.dt / (p.dt + 1.0 / (2.0 * math.pi * 1e4))
+    v = a * 0.0001 / p.dt
+    assert out.env_force[0] == pytest.approx(-(1000.0 * 0.0016 + 10.0 * v), rel=1e-9)
+
+
+def test_difference_derivative_reseeds_after_a_refused_tick():
+    """A zero-torque tick forgets the last error: the next difference is not across the gap."""
+    ctl = Controller(ControllerParams(tracking_frame='relative', derivative='difference'))
+    ctl.step(inputs(-0.03, -0.03, finger_rel=(0.0, 0.0)))
+    assert ctl.step(inputs(-0.03, -0.03, finger_rel=(0.0, 0.0),
+                           finger_age=1.0)).status == STATUS_STALE
+    out = ctl.step(inputs(-0.03, -0.03, finger_rel=(0.002, 0.0)))
+    assert out.status == STATUS_OK
+    assert out.tracking_force[0] == pytest.approx(
+        Controller(ControllerParams(tracking_frame='relative')).step(
+            inputs(-0.03, -0.03, finger_rel=(0.002, 0.0))).tracking_force[0], rel=1e-9)
+
+
+@pytest.mark.parametrize('change', [{'derivative': 'velocity'}, {'derivative_filter_hz': 0.0},
+                                    {'derivative_filter_hz': math.inf}])
+def test_derivative_parameters_validated(change):
+    with pytest.raises(ConfigError, match='derivative'):
+        ControllerParams(**change).validated()

@@ -28,6 +28,8 @@ PROFILES: dict[str, dict[str, Any]] = {
         'controller.tracking_frame': 'relative',
         'sensors.noise_scale': 5.0,
         'sensors.latency': 0.0,
+        'controller.derivative': 'difference',
+        'controller.derivative_filter_hz': 50.0,
     },
 }
 
@@ -47,14 +49,29 @@ PAPER_WHY: dict[str, str] = {
                            '(the default model: 0.06 mm; test_profiles)',
     'sensors.latency': 'implied: the paper\'s tracking gains are "the maximum values '
                        'guaranteeing the robot stability in free space, allowing for a finger '
-                       'tracking at speeds up to 0.45 m/s". With eq (5) in the relative frame '
-                       "and no transport delay (the 300 Hz sampling's own 0-3.3 ms only) the "
-                       "paper's gains track a finger moving to and fro at 0.15-0.45 m/s "
-                       'without touching it (F_t 1.0-1.5 N, the paper: "up to 1.5 N") and 1.5x '
-                       'them do not: they are at the stability limit, as stated. One tick '
-                       '(1 ms) of delay already breaks that tracking (ring-finger collisions '
-                       'of 38-57 N at 0.15 m/s), so none is modelled; the key stays for '
+                       'tracking at speeds up to 0.45 m/s". With eq (5) in the relative frame, '
+                       "its derivative differenced (below) and no transport delay (the 300 Hz "
+                       "sampling's own 0-3.3 ms only) the paper's gains track a finger moving "
+                       'to and fro at 0.15-0.45 m/s without touching it (F_t 1.4-1.6 N, the '
+                       'paper: "up to 1.5 N") and 1.5x them do not: they are at the stability '
+                       'limit, as stated. One tick (1 ms) of delay tracks with F_t at 1.7-1.8 N, '
+                       'two ticks collide (54-60 N), so none is modelled; the key stays for '
                        'exploring (test_profiles)',
+    'controller.derivative': 'stated: eq (2), tau_t = (K_t + B_t s) eps_theta, and eq (6), '
+                             'F_e = (K_e + B_e s) d_f n: the derivative of the measured '
+                             'error and distance, taken here as their difference from one '
+                             '1 kHz tick to the next (the default profile takes the Kalman '
+                             "filter's velocity instead); the paper ascribes F_t's free-space "
+                             'oscillation to "limitations on the tracking system frequency", '
+                             'which the difference of a 300 Hz measurement shows and the '
+                             "filter's velocity does not",
+    'controller.derivative_filter_hz': 'assumed: a first-order low-pass on those differences '
+                                       "(the usual practical form of a PD's s; the paper "
+                                       'gives none). 50 Hz puts the free-space F_t at the '
+                                       'stated "up to 1.5 N": 1.4-1.6 N tracking a finger '
+                                       'to and fro at 0.15-0.45 m/s, 1.2-1.6 N in fig09 over '
+                                       'ten seeds (calibrated on that statement, as '
+                                       'noise_scale is on the +-0.3 mm); unfiltered: 3.5-6.8 N',
 }
 
 

@@ -88,6 +88,7 @@ RANGES: dict[str, tuple[float, float]] = {
     'controller.dt': _PERIOD,
     'controller.dx_filter_hz': (0.1, 1e4),
     'controller.ring_vel_filter_hz': (0.1, 1e4),
+    'controller.derivative_filter_hz': (0.1, 1e4),
     'controller.velocity_deadband': (0.0, 0.01),
     'controller.stale_timeout': (1e-4, 10.0),
     'controller.measurement_timeout': (1e-4, 10.0),

@@ -20,6 +20,7 @@ def test_every_paper_key_has_a_reason_and_is_a_scenario_key() -> None:
     scn = load_scenario('fig09_switch', ['profile=paper'])
     assert scn.estimator.method == 'polygon' and scn.estimator.frame == 'ring'
     assert scn.controller.tracking_frame == 'relative'
+    assert scn.controller.derivative == 'difference'
     assert scn.sensor_noise_scale == PROFILES['paper']['sensors.noise_scale']
     assert scn.sensor_latency == PROFILES['paper']['sensors.latency']
     for key, value in PROFILES['paper'].items():
@@ -50,6 +51,10 @@ def test_bad_profile_and_ranges_refused() -> None:
         load_scenario('fig09_switch', ['controller.tracking_frame=sideways'])
     with pytest.raises(ConfigError, match='frame'):
         load_scenario('fig09_switch', ['estimator.frame=world'])
+    with pytest.raises(ConfigError, match='derivative'):
+        load_scenario('fig09_switch', ['controller.derivative=guess'])
+    with pytest.raises(ConfigError, match='derivative_filter_hz'):
+        load_scenario('fig09_switch', ['controller.derivative_filter_hz=0'])
 
 
 def test_paper_noise_gives_the_papers_centre_precision() -> None:
@@ -93,7 +98,7 @@ def test_default_profile_findings(runs: dict) -> None:
 def test_paper_profile_findings(runs: dict) -> None:
     m = {n: runs['paper', n] for _, n in runs if _ == 'paper'}
     ft_free = m['fig09_switch']['ft_free_peak_n']                      # F_t oscillates,
-    assert 0.5 <= ft_free <= 1.5                                       # "up to 1.5 N"
+    assert 1.0 <= ft_free <= 1.5                                       # "up to 1.5 N"
     assert ft_free > 2.0 * runs['default', 'fig09_switch']['ft_free_peak_n']
     assert m['fig10_switch_over']['touch_cycles_before_steady'] >= 3   # repeated bumps
     assert not m['fig10_switch_over']['touching_at_fe_on']             # F_e before the touch
@@ -118,17 +123,18 @@ def test_paper_profile_bumps_come_with_a_slow_approach() -> None:
 
     fig10's repeated bumps (the paper's mechanism: F_e before the touch, the ring backs into
     the finger, tracking resumes, and so on) show with the paper profile when the finger
-    comes in slowly; at fig09's 0.083 m/s it is a single contact (README, "Profiles").
+    comes in slowly: up to fig09's 0.083 m/s, and a single contact at 0.15 m/s (README,
+    "Profiles").
     """
     from ethd_analysis.sweep import GridPoint, point_scenario
     base = ('controller.mode=switch', 'profile=paper', 'controller.finger_radius=0.011')
     touches = {}
-    for speed in (0.03, 0.083):
+    for speed in (0.03, 0.15):
         point = GridPoint('switch', speed, 'fig09_switch', base, (('approach_speed', speed),))
         touches[speed] = compute_metrics(run(point_scenario(point)).ticks)[
             'touch_cycles_before_steady']
     assert touches[0.03] >= 2
-    assert touches[0.083] < touches[0.03]
+    assert touches[0.15] < touches[0.03]
 
 
 def to_and_fro(speed: float, strokes: int = 4) -> list[str]:
@@ -162,14 +168,15 @@ def test_paper_gains_track_in_free_space_and_are_the_maximum() -> None:
     Stated: they are "the maximum values guaranteeing the robot stability in free space,
     allowing for a finger tracking at speeds up to 0.45 m/s", F_t "up to 1.5 N" there. With
     the paper profile the ring follows a finger moving to and fro at 0.15 and 0.45 m/s
-    without touching it (measured: F_t 1.0-1.5 N), and 1.5 times the gains do not track (the
-    ring collides with the finger: 57-67 N measured), nor do the paper's gains with one tick
-    of transport delay (38-39 N at 0.3 m/s): why the profile models none.
+    without touching it (measured: F_t 1.4-1.6 N), and 1.5 times the gains do not track (the
+    ring collides with the finger: 12 N measured at 0.3 m/s), nor do the paper's gains with
+    two ticks of transport delay (54-60 N); one tick tracks with F_t at 1.7-1.8 N, over the
+    stated 1.5 N: why the profile models none.
     """
     for speed in (0.15, 0.45):
         touch, ft = _free_run(speed, [])
         assert touch == 0.0 and ft < 2.0, (speed, touch, ft)
     touch, _ = _free_run(0.3, ['controller.k_t=[30.0,22.5]', 'controller.b_t=[0.975,0.45]'])
     assert touch > 5.0
-    touch, _ = _free_run(0.3, ['sensors.latency=0.001'])
+    touch, _ = _free_run(0.3, ['sensors.latency=0.002'])
     assert touch > 5.0
