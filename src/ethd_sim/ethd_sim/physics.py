@@ -63,8 +63,8 @@ class FingerParams:
     The two-body model is opt-in because, measured with ``fig09_switch`` (default profile),
     the literature fingertip makes the switch law's steady contact oscillate (F_e ripple
     9 N peak to peak against 0.25 N with one body; 0.43 N with ``tip_damping`` 6 N.s/m), and
-    it barely changes the paper profile's overshoots and touches (contact 0.48 N against 0.55
-    N with one body, release 0.40-0.51 N against 0.34 N, 1 touch, for tip stiffness
+    it barely changes the paper profile's overshoots and touches (contact 0.68-0.73 N against
+    0.68 N with one body, release 0.65-0.73 N against 0.47 N, 1 touch, for tip stiffness
     250-1500 N/m and tip mass 6-15 g). Which of the two a real fingertip
     on this ring does is not known without the device.
     The pad (the contact between the fingertip and the ring) is
