@@ -4,7 +4,9 @@ Cost of one scan in the estimator, per centre method, measured side by side.
 The scans are the sim's sensor model (:class:`ethd_device.ring_sensors.RingSensors`, noise on)
 of a 7.5 mm finger moving on a path (as scans come, 300 a second): ``clear``, round the ring
 centre at 0 to 3.5 mm, never nearer the ring than 1 mm; ``contact``, round the ring against
-it, touching to pressed 2 mm. Each method runs them in turn, round after round, so that a
+it, touching to pressed 2 mm. Every estimator first sees 60 scans of the finger at the ring
+centre (the sensor-model fit learns its radius there, as in use, which turns its contact
+prior and its second start on). Each method runs them in turn, round after round, so that a
 loaded machine slows every method alike. The figure of a method is the median
 over rounds of its mean time per scan; the ratio is to the baseline, the circle fit through the
 contour points (the default until the sensor-model fit).
@@ -15,19 +17,24 @@ from __future__ import annotations
 import math
 import statistics
 import time
+from typing import Any
 
 import numpy as np
 
 from ethd_device.ring_sensors import RingSensors
+from ethd_estimator.disc_fit import DiscFitSettings
 from ethd_estimator.estimator import EstimatorConfig, FingerEstimator
 
 SCAN_KINDS = ('clear', 'contact')
 #: name -> estimator settings; the first is the baseline
-METHODS: dict[str, dict[str, str]] = {
+METHODS: dict[str, dict[str, Any]] = {
     'circle_fit points (baseline)': {'method': 'circle_fit', 'circle_model': 'points'},
     'circle_fit sensors': {'method': 'circle_fit', 'circle_model': 'sensors'},
+    'circle_fit sensors, no 2nd start': {'method': 'circle_fit', 'circle_model': 'sensors',
+                                         'disc': DiscFitSettings(contact_probe=0.0)},
     'polygon': {'method': 'polygon'},
 }
+LEARN_SCANS = 60
 
 
 def bench_scans(count: int = 200, kind: str = 'clear', seed: int = 0) -> list[np.ndarray]:
@@ -64,6 +71,11 @@ def bench_estimator(rounds: int = 15, scans: int = 200, what: str = 'centre',
     data = bench_scans(scans, kind)
     angles = RingSensors().angles
     ests = {name: FingerEstimator(EstimatorConfig(**kw)) for name, kw in METHODS.items()}
+    rs, rng = RingSensors(), np.random.default_rng(1)
+    learn = [rs.read((0.0, 0.0), 0.0075, rng) for _ in range(LEARN_SCANS)]
+    for est in ests.values():
+        for c in learn:
+            est.centre(c, angles)
     times: dict[str, list[float]] = {name: [] for name in METHODS}
     for _ in range(rounds):
         for name, est in ests.items():

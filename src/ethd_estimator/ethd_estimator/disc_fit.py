@@ -32,7 +32,12 @@ is under ``tol`` or after ``max_iter`` steps. A step that does not lower E (the 
 points switch rays and the one-sided constraints switch on and off, so E is not smooth: plain
 Gauss-Newton can climb away from the solution) is halved, up to four times, from the last
 accepted point; the fit stops when none of them lowers E. Without that, a 5 mm finger pressed
-against the ring ended at E 10-30 times E at the true centre, 0.3-0.7 mm off. The sums are
+against the ring ended at E 10-30 times E at the true centre, 0.3-0.7 mm off. Against the
+ring with the radius learned, a fit that still explains the scan badly (E above three times
+the readings' count) is started once more, ``contact_probe`` further out from the ring
+centre, and the lower E kept: E also jumps where a reading changes from the axis hit to an
+off-axis ray, and a fit coming from the inner side can stop at such a jump (a 5 mm finger
+pressed 2 mm between two sensors was fitted 0.66 mm inwards, every scan). The sums are
 formed with numpy on the sensors (16 elements: a few calls each) and the 3 x 3 algebra in
 plain Python, since at this size numpy's per-call overhead, not arithmetic, is the cost.
 """
@@ -47,6 +52,9 @@ from ethd_estimator.sensor_model import Readings, RingGeometry
 
 _NAN = CentreEstimate(math.nan, math.nan, math.nan, 0)
 _HALVINGS = 4  # a step is halved at most this many times before the fit stops
+#: E above this many times the readings' count (each weighted by 1 / sigma^2, so a fit that
+#: explains the scan has E about the count): against the ring, start again further out
+_PROBE_COST = 3.0
 
 
 @dataclass(frozen=True)
@@ -59,13 +67,16 @@ class DiscFitSettings:
     radius_prior_std: float = 2e-5    # m, sigma_r of the learned radius in contact (0: none)
     radius_scans: int = 30            # scans clear of the ring the learned radius averages
     retry_residual: float = 3e-4      # m, a larger RMS error: fitted again from the last scan's
+    contact_probe: float = 7e-4       # m, against the ring: a second start this far outward
 
     def __post_init__(self) -> None:
         """Validate."""
         if self.max_iter < 1 or self.radius_scans < 1:
             raise ValueError('max_iter and radius_scans must be >= 1')
-        if self.tol <= 0.0 or self.max_step <= 0.0 or self.radius_prior_std < 0.0:
-            raise ValueError('tol and max_step must be > 0, radius_prior_std >= 0')
+        if self.tol <= 0.0 or self.max_step <= 0.0 or self.radius_prior_std < 0.0 \
+                or not self.contact_probe >= 0.0:
+            raise ValueError('tol and max_step must be > 0, radius_prior_std and '
+                             'contact_probe >= 0')
 
 
 class DiscFitter:
@@ -99,7 +110,10 @@ class DiscFitter:
             again, cost_again = fit_with_cost(rd, geom, s.max_iter, s.tol, s.max_step, prior,
                                               self.last)
             if cost_again < cost:
-                est = again
+                est, cost = again, cost_again
+        if prior is not None and s.contact_probe > 0.0 and math.isfinite(est.radius) \
+                and cost > _PROBE_COST * len(rd.points):
+            est, cost = self._probe_outward(rd, geom, prior, est, cost)
         if math.isfinite(est.radius):
             self.last = (est.x, est.y, est.radius)
         if not rd.saturated and not rd.no_return and math.isfinite(est.radius):
@@ -108,6 +122,26 @@ class DiscFitter:
             else:
                 self.radius = est.radius
         return est
+
+    def _probe_outward(self, rd: Readings, geom: RingGeometry, prior: tuple[float, float],
+                       est: CentreEstimate, cost: float) -> tuple[CentreEstimate, float]:
+        """
+        The fit started again ``contact_probe`` further out from the ring centre; the lower E.
+
+        Against the ring E jumps where a reading changes from the axis hit to an off-axis ray;
+        the fit, coming from the Kasa seed (pulled inwards by the covered side), can stop on
+        the inner side of such a jump. Measured: a 5 mm finger pressed 2 mm between two
+        sensors (11.25 degrees) was fitted 0.66 mm inwards of its centre, E 116 against 2.1 at
+        the centre; started 0.7 mm further out, the fit reaches the centre.
+        """
+        s = self.settings
+        norm = math.hypot(est.x, est.y)
+        if norm == 0.0:
+            return est, cost
+        k = s.contact_probe / norm
+        again, cost_again = fit_with_cost(rd, geom, s.max_iter, s.tol, s.max_step, prior,
+                                          (est.x * (1.0 + k), est.y * (1.0 + k), prior[0]))
+        return (again, cost_again) if cost_again < cost else (est, cost)
 
 
 def solve3(a: list[list[float]], b: list[float]) -> tuple[float, float, float]:

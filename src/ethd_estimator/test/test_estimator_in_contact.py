@@ -99,13 +99,53 @@ def test_small_finger_pressed_2mm_is_outside_the_paper_precision(method):
     # known limit: a 5 mm finger pressed 2 mm is seen only by the sensors at the contact
     # (saturated: one-sided), a few off-axis rays and the far sensors 15-17 mm away (sigma_d
     # ~0.25 mm); the sensors between see nothing. The fit's optimum is then up to 0.5 mm from
-    # the true centre with E no higher than there (the scan does not tell them apart), and
-    # between two sensors (11.25 deg) it stays in a local minimum 0.7 mm off. Measured 0.83 /
-    # 0.81 mm, fresh / radius learned; the contour methods are further off
+    # the true centre with E no higher than there (the scan does not tell them apart): scan
+    # noise of 0.2-0.3 mm s.d. along the ring, not a bias (next test). Measured 0.83 / 0.79 mm,
+    # fresh / radius learned; the contour methods are further off
     worst, _ = contact_errors(method, 0.005, 0.002)
     assert PAPER_PRECISION < worst < 0.9e-3
     for contour in ('polygon', 'circle_fit points'):
         assert contact_errors(contour, 0.005, 0.002)[0] > worst
+
+
+def direction_biases(finger_radius: float, press: float, scans: int = 20) -> list[float]:
+    """Mean radial error (m) per direction of the default fit with the radius learned."""
+    est = FingerEstimator(EstimatorConfig())
+    rng = np.random.default_rng(1)
+    for _ in range(LEARN_SCANS['circle_fit sensors, radius learned']):
+        est.centre(SENSORS.read((0.0, 0.0), finger_radius, rng), SENSORS.angles)
+    c = SENSORS.ring_radius - finger_radius + press
+    out = []
+    for a in DIRECTIONS:
+        f = (c * math.cos(a), c * math.sin(a))
+        radial = []
+        for _ in range(scans):
+            e = est.centre(SENSORS.read(f, finger_radius, rng), SENSORS.angles)
+            radial.append((e.x - f[0]) * math.cos(a) + (e.y - f[1]) * math.sin(a))
+        out.append(float(np.mean(radial)))
+    return out
+
+
+@pytest.mark.parametrize('press', [0.0, 0.001, 0.002])
+@pytest.mark.parametrize('radius', [0.005, 0.0075, 0.010])
+def test_pressed_finger_centre_is_not_biased_in_any_direction(radius, press):
+    # the second start outwards (DiscFitSettings.contact_probe): without it a 5 mm finger
+    # pressed 2 mm between two sensors (11.25 deg) was fitted 0.66 mm inwards, every scan
+    biases = direction_biases(radius, press)
+    assert max(map(abs, biases)) < 1e-4   # measured: at most 0.06 mm
+
+
+def test_without_the_outward_start_the_small_pressed_finger_is_biased():
+    from ethd_estimator.disc_fit import DiscFitSettings
+    est = FingerEstimator(EstimatorConfig(disc=DiscFitSettings(contact_probe=0.0)))
+    rng = np.random.default_rng(1)
+    for _ in range(LEARN_SCANS['circle_fit sensors, radius learned']):
+        est.centre(SENSORS.read((0.0, 0.0), 0.005, rng), SENSORS.angles)
+    c, a = SENSORS.ring_radius - 0.005 + 0.002, math.radians(11.25)
+    f = (c * math.cos(a), c * math.sin(a))
+    radial = [(e.x - f[0]) * math.cos(a) + (e.y - f[1]) * math.sin(a) for e in
+              (est.centre(SENSORS.read(f, 0.005, rng), SENSORS.angles) for _ in range(20))]
+    assert np.mean(radial) < -5e-4        # measured: -0.66 mm
 
 
 @pytest.mark.parametrize('press', [0.0, 0.001])
