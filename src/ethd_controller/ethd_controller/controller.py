@@ -29,6 +29,14 @@ relative to the ring as the ring sensors measure it (``ControlInputs.finger_rel`
 estimator's ring-frame estimate, Kalman-extrapolated when the estimator's ``frame`` is
 ``ring``), and eps_X-dot = V_f - J q-dot - dX-dot (which is the relative Kalman velocity
 V_f/r when the estimator runs in the ring frame, since it reports V_f = V_f/r + J q-dot).
+
+Derivative (``derivative``): ``estimate`` (default) takes those rates from the Kalman velocity
+as above. ``difference`` (the paper profile) takes eq (2)'s s as the tick-to-tick difference of
+eps_X itself and eq (6)'s as that of the finger estimate X_f/0 (d_f-dot = -n . V_f with V_f
+the estimate differenced), each through a first-order low-pass at ``derivative_filter_hz``:
+the derivative of the measured signals, which carries their 300 Hz steps. The filters start
+from the ``estimate`` rates on the first tick and after any refused tick or change of law,
+frame or derivative, so that no difference spans a gap.
 """
 
 from __future__ import annotations
