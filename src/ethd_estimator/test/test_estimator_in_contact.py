@@ -33,27 +33,41 @@ METHODS = {'polygon': {'method': 'polygon'},
 LEARN_SCANS = {'circle_fit sensors, radius learned': 60}
 
 
+def contact_scans(config: EstimatorConfig, finger_radius: float, press: float,
+                  scans: int = 20, learn: int = 0, seed: int = 1) -> np.ndarray:
+    """
+    Centre errors of an estimator with the finger against the ring, scan by scan.
+
+    :param press: m, how far the finger's disc goes past the ring's inner surface.
+    :param learn: scans at the ring centre first (the finger's radius learned).
+    :return: array (directions, scans, 2) of (error, radial error) in m; radial < 0: towards
+        the ring centre.
+    """
+    est = FingerEstimator(config)
+    rng = np.random.default_rng(seed)
+    for _ in range(learn):
+        est.centre(SENSORS.read((0.0, 0.0), finger_radius, rng), SENSORS.angles)
+    out = np.empty((len(DIRECTIONS), scans, 2))
+    c = SENSORS.ring_radius - finger_radius + press
+    for k, a in enumerate(DIRECTIONS):
+        f = (c * math.cos(a), c * math.sin(a))
+        for j in range(scans):
+            e = est.centre(SENSORS.read(f, finger_radius, rng), SENSORS.angles)
+            out[k, j] = (math.hypot(e.x - f[0], e.y - f[1]),
+                         (e.x - f[0]) * math.cos(a) + (e.y - f[1]) * math.sin(a))
+    return out
+
+
 def contact_errors(method: str, finger_radius: float, press: float,
                    scans: int = 20, seed: int = 1) -> tuple[float, float]:
     """
-    Centre errors of ``method`` (a key of :data:`METHODS`) with the finger against the ring.
+    (largest error, mean radial error) in m of ``method`` (a key of :data:`METHODS`).
 
-    :param press: m, how far the finger's disc goes past the ring's inner surface.
-    :return: (largest error, mean radial error) in m; radial < 0: towards the ring centre.
+    See :func:`contact_scans`.
     """
-    est = FingerEstimator(EstimatorConfig(**METHODS[method]))
-    rng = np.random.default_rng(seed)
-    for _ in range(LEARN_SCANS.get(method, 0)):
-        est.centre(SENSORS.read((0.0, 0.0), finger_radius, rng), SENSORS.angles)
-    errs, radial = [], []
-    c = SENSORS.ring_radius - finger_radius + press
-    for a in DIRECTIONS:
-        f = (c * math.cos(a), c * math.sin(a))
-        for _ in range(scans):
-            e = est.centre(SENSORS.read(f, finger_radius, rng), SENSORS.angles)
-            errs.append(math.hypot(e.x - f[0], e.y - f[1]))
-            radial.append((e.x - f[0]) * math.cos(a) + (e.y - f[1]) * math.sin(a))
-    return max(errs), float(np.mean(radial))
+    errs = contact_scans(EstimatorConfig(**METHODS[method]), finger_radius, press, scans,
+                         LEARN_SCANS.get(method, 0), seed)
+    return float(errs[..., 0].max()), float(errs[..., 1].mean())
 
 
 def test_the_default_is_the_sensor_model_fit():
@@ -108,22 +122,12 @@ def test_small_finger_pressed_2mm_is_outside_the_paper_precision(method):
         assert contact_errors(contour, 0.005, 0.002)[0] > worst
 
 
-def direction_biases(finger_radius: float, press: float, scans: int = 20) -> list[float]:
+def direction_biases(finger_radius: float, press: float,
+                     config: EstimatorConfig | None = None) -> np.ndarray:
     """Mean radial error (m) per direction of the default fit with the radius learned."""
-    est = FingerEstimator(EstimatorConfig())
-    rng = np.random.default_rng(1)
-    for _ in range(LEARN_SCANS['circle_fit sensors, radius learned']):
-        est.centre(SENSORS.read((0.0, 0.0), finger_radius, rng), SENSORS.angles)
-    c = SENSORS.ring_radius - finger_radius + press
-    out = []
-    for a in DIRECTIONS:
-        f = (c * math.cos(a), c * math.sin(a))
-        radial = []
-        for _ in range(scans):
-            e = est.centre(SENSORS.read(f, finger_radius, rng), SENSORS.angles)
-            radial.append((e.x - f[0]) * math.cos(a) + (e.y - f[1]) * math.sin(a))
-        out.append(float(np.mean(radial)))
-    return out
+    learn = LEARN_SCANS['circle_fit sensors, radius learned']
+    errs = contact_scans(config or EstimatorConfig(), finger_radius, press, learn=learn)
+    return errs[..., 1].mean(axis=1)
 
 
 @pytest.mark.parametrize('press', [0.0, 0.001, 0.002])
@@ -132,20 +136,14 @@ def test_pressed_finger_centre_is_not_biased_in_any_direction(radius, press):
     # the second start outwards (DiscFitSettings.contact_probe): without it a 5 mm finger
     # pressed 2 mm between two sensors (11.25 deg) was fitted 0.66 mm inwards, every scan
     biases = direction_biases(radius, press)
-    assert max(map(abs, biases)) < 1e-4   # measured: at most 0.06 mm
+    assert np.abs(biases).max() < 1e-4    # measured: at most 0.06 mm
 
 
 def test_without_the_outward_start_the_small_pressed_finger_is_biased():
     from ethd_estimator.disc_fit import DiscFitSettings
-    est = FingerEstimator(EstimatorConfig(disc=DiscFitSettings(contact_probe=0.0)))
-    rng = np.random.default_rng(1)
-    for _ in range(LEARN_SCANS['circle_fit sensors, radius learned']):
-        est.centre(SENSORS.read((0.0, 0.0), 0.005, rng), SENSORS.angles)
-    c, a = SENSORS.ring_radius - 0.005 + 0.002, math.radians(11.25)
-    f = (c * math.cos(a), c * math.sin(a))
-    radial = [(e.x - f[0]) * math.cos(a) + (e.y - f[1]) * math.sin(a) for e in
-              (est.centre(SENSORS.read(f, 0.005, rng), SENSORS.angles) for _ in range(20))]
-    assert np.mean(radial) < -5e-4        # measured: -0.66 mm
+    config = EstimatorConfig(disc=DiscFitSettings(contact_probe=0.0))
+    between = list(DIRECTIONS).index(math.radians(11.25))  # between two sensors
+    assert direction_biases(0.005, 0.002, config)[between] < -5e-4   # measured: -0.66 mm
 
 
 @pytest.mark.parametrize('press', [0.0, 0.001])
