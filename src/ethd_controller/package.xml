@@ -11,6 +11,8 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>ethd_msgs</exec_depend>
   <exec_depend>ethd_device</exec_depend>
+  <exec_depend>ethd_estimator</exec_depend>
+  <exec_depend>ethd_virtual_env</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <exec_depend>ethd_ros</exec_depend>

@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ContactState.msg"
   "msg/ControllerState.msg"
   "msg/FingerTruth.msg"
+  "msg/SceneObject.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

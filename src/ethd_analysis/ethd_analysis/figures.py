@@ -24,7 +24,7 @@ def _panels(ax_pos, ax_force, cols: dict[str, np.ndarray], title: str,
             smooth: bool) -> None:
     t = cols['t']
     rf = law_radius(cols)
-    fx = 1e3 * cols['f_x']
+    fx = 1e3 * cols['ctl_f_x']
     ax_pos.plot(t, fx, color='tab:blue', lw=1.2, label="finger's avatar centre")
     if not smooth:
         ax_pos.plot(t, fx + 1e3 * rf, color='tab:blue', ls='--', lw=1,

@@ -10,9 +10,9 @@ scan for the ring driver). From these:
 - ``period_error_ms``: |stamp period - 1 ms| (p50, p99, max), and the same of the receive times
   (``receive_period_error_ms``: the jitter a motor driver would see);
 - ``fresh_ticks_percent``: ticks with status OK among the ticks while the scenario ran;
-- ``sensor_to_torque_latency_ms``: from the scan to the first torque computed from an
-  estimate that fused it (p50, p99, max), both as the recorder received them (the scan's time
-  as the reception of its step's joint state): the recorder's own lag cancels out;
+- ``sensor_to_torque_latency_ms``: from the scan to the first torque received after the
+  finger state that fused it (p50, p99, max), both as the recorder received them (the scan's
+  time as the reception of its step's joint state): the recorder's own lag cancels out;
 - ``chain_latency_ms``: from a step's joint-state stamp to the reception of its torque;
 - per topic: messages received, achieved rate, ``seq`` gaps (messages the recorder missed).
 """
@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 #: Nominal rates (Hz) of the streams the real-time loop is judged on (relative names).
-NOMINAL = {'ethd/proximity': 300.0, 'ethd/finger': 1000.0, 'ethd/contact': 1000.0,
+NOMINAL = {'ethd/proximity': 300.0, 'ethd/finger': 300.0, 'ethd/contact': 300.0,
            'ethd/controller_state': 1000.0, 'ethd/joint_torques': 1000.0,
            'joint_states': 1000.0, 'ethd/finger_truth': 1000.0}
 PERIOD = 1e-3
@@ -129,18 +129,21 @@ def analyse_timing(data: dict[str, dict[str, np.ndarray]],
             age = fin['age']
             ok = np.isfinite(age)
             scan_t = np.round(fin['stamp'][ok] - age[ok] * 1e9).astype(np.int64)
-            f_st = fin['stamp'][ok]
-            # the first estimate that fused each scan: the smallest stamp per scan time
-            first: dict[int, int] = {}
-            for s, f in zip(scan_t.tolist(), f_st.tolist()):
-                key = int(round(s / 1e4))  # 10 us bins absorb float rounding of the age
-                if key not in first or f < first[key]:
-                    first[key] = f
-            pairs = sorted((f, key * 10_000) for key, f in first.items())
-            f_first = np.array([f for f, _ in pairs], dtype=np.int64)
-            scans = np.array([s for _, s in pairs], dtype=np.int64)
-            got = _first_at_or_after(tau_st, tau_rx, f_first)
-            exact = _first_at_or_after(tau_st, tau_st.astype(float), f_first) == f_first
+            f_rx = fin['rx'][ok].astype(float)
+            # one state per scan: the earliest received per scan time
+            first: dict[int, float] = {}
+            for sc, r in zip(scan_t.tolist(), f_rx.tolist()):
+                key = int(round(sc / 1e4))  # 10 us bins absorb float rounding of the age
+                if key not in first or r < first[key]:
+                    first[key] = r
+            pairs = sorted((r, key * 10_000) for key, r in first.items())
+            f_first = np.array([r for r, _ in pairs], dtype=float)
+            scans = np.array([sc for _, sc in pairs], dtype=np.int64)
+            rx_sorted = np.sort(tau_rx)
+            idx = np.searchsorted(rx_sorted, f_first, side='left')
+            got = np.where(idx < len(rx_sorted),
+                           rx_sorted[np.minimum(idx, len(rx_sorted) - 1)], np.nan)
+            exact = np.ones(len(got), bool)
             # the scan's sample time as the recorder saw it: the reception of the joint state
             # of the scan's step (same stamp); the recorder's own lag cancels in the difference
             js = data.get('joint_states')

@@ -78,7 +78,7 @@ def analyse_recording(rec: Recording, out_dir: Path, name: str) -> dict[str, Any
 
 
 #: Position pairs compared between a graph run and the headless run (m).
-COMPARED = (('ring_x', 'ring_y'), ('true_x', 'true_y'), ('f_x', 'f_y'))
+COMPARED = (('ring_x', 'ring_y'), ('true_x', 'true_y'), ('ctl_f_x', 'ctl_f_y'))
 MATCH_TOLERANCE = 5e-5  # m: issue 4's 0.05 mm
 
 
@@ -109,7 +109,7 @@ def graph_vs_headless(rec: Recording, name: str, overrides: list[str]) -> str:
     c = compare_runs(rec, log.ticks)
     return (f"{log.scenario.name}: {c['steps']} graph steps, {c['steps_ref']} headless; max "
             f"difference ring {c['max_ring_m'] * 1e3:.6f} mm, true finger "
-            f"{c['max_true_m'] * 1e3:.6f} mm, estimated finger {c['max_f_m'] * 1e3:.6f} mm, "
+            f"{c['max_true_m'] * 1e3:.6f} mm, estimated finger {c['max_ctl_f_m'] * 1e3:.6f} mm, "
             f"torque {c['max_tau_nm']:.3g} N.m: "
             f"{'MATCH (< 0.05 mm)' if c['match'] else 'DIFFERENT'}")
 

@@ -25,17 +25,21 @@ import numpy as np
 
 from ethd_analysis.rundir import is_plain_name
 from ethd_bag.bag_read import Recording
-from ethd_bag.schema import CONTROLLER_STATE, FINGER, TickColumns, tick_columns
-from ethd_controller.controller import ControlInputs, Controller
+from ethd_bag.schema import CONTROLLER_STATE, TickColumns, tick_columns
+from ethd_controller.controller import Controller
+from ethd_controller.local_world import LocalWorld, control_inputs, world_fields
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
-from ethd_device.five_bar import fk_jacobian, ring_position
+from ethd_device.five_bar import fk_jacobian
+from ethd_device.ring_sensors import latency_ticks
+from ethd_device.step_inputs import MODEL_DELAY_STEPS
 from ethd_estimator.estimator import FingerEstimator, Scan
-from ethd_sim.headless import controller_fields, finger_fields
+from ethd_sim.headless import controller_fields, model_for
 from ethd_sim.scenario import apply_override, scenario_from_dict
 
-#: What the re-run computes: what the estimator and the controller publish.
-RERUN_TOPICS = (FINGER, CONTROLLER_STATE)
+#: What the re-run computes: what the controller publishes per tick (its extrapolated finger
+#: estimate and the local model's contacts among it).
+RERUN_TOPICS = (CONTROLLER_STATE,)
 RERUN_COLUMNS = tick_columns(RERUN_TOPICS)[1:]
 
 
@@ -43,8 +47,12 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
     """
     Feed the recording's scans and joint states through fresh cores with ``overrides``.
 
+    Each scan is fused at its delivery tick (its stamp + the scenario's sensor latency) and
+    its local model used from the next tick, as in the headless runner and the graph
+    (:mod:`ethd_device.step_inputs`).
+
     :return: per-tick columns ``t`` and :data:`RERUN_COLUMNS` (the schema's columns of
-        ethd/finger and ethd/controller_state).
+        ethd/controller_state).
     :raises ConfigError: the bag carries no scenario, or an override is invalid.
     """
     if not rec.scenario:
@@ -69,30 +77,38 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
     n = len(t)
     out = TickColumns(n, RERUN_TOPICS)
     scan_t = rec.scan_t
+    dt = scn.physics.dt
+    lag = latency_ticks(scn.sensor_latency, 1.0 / dt) * dt
+    world = LocalWorld()
+    model_next: tuple[float, object] | None = None
     j = 0
     for k in range(n):
+        tk = float(t[k])
         q = (float(cols['q1'][k]), float(cols['q2'][k]))
         dq = (float(cols['dq1'][k]), float(cols['dq2'][k]))
-        ring = ring_position(geom, q)
-        scan = None
-        while j < len(scan_t) and scan_t[j] <= t[k] + 1e-9:
-            if scan is not None:  # more than one scan since the last tick: fuse in order
-                est.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp)
-            scan = Scan(rec.scan_counts[j], rec.angles, ring, float(scan_t[j]))
+        ring, jac = fk_jacobian(geom, *q)
+        ring_vel = (jac[0] * dq[0] + jac[1] * dq[1], jac[2] * dq[0] + jac[3] * dq[1])
+        if model_next is not None and model_next[0] <= tk + 1e-9:
+            world.model, model_next = model_next[1], None
+        while j < len(scan_t) and scan_t[j] + lag <= tk + 1e-9:
+            ring_s = ring_at(cols, geom, float(scan_t[j]))
+            snap = world.finger = est.update(tk, Scan(rec.scan_counts[j], rec.angles, ring_s,
+                                                      float(scan_t[j])))
+            model = model_for(scene, snap, scn.controller.finger_radius,
+                              scn.controller.ring_radius)[0]
+            model_next = (tk + MODEL_DELAY_STEPS * dt, model)
             j += 1
-        jac = fk_jacobian(geom, *q)[1]
-        est.set_ring(ring, (jac[0] * dq[0] + jac[1] * dq[1], jac[2] * dq[0] + jac[3] * dq[1]))
-        fe = est.tick(float(t[k]), scan)
-        cf = scene.contact(fe.x, fe.y, scn.controller.finger_radius)
-        cr = scene.contact(ring[0], ring[1], scn.controller.ring_radius)
-        co = ctl.step(ControlInputs(
-            q, dq, (fe.x, fe.y), (fe.vx, fe.vy), cf.d_center, (cf.nx, cf.ny), cr.d_center,
-            (cr.nx, cr.ny), 0.0, 0.0, 0.0, fe.age if fe.valid else math.inf,
-            (fe.ring_x, fe.ring_y), finger_radius=fe.radius, finger_sensors=fe.used,
-            finger_residual=fe.residual))
-        out.add(k, float(t[k]), {FINGER.name: finger_fields(fe, scn.estimator.method),
-                                 CONTROLLER_STATE.name: controller_fields(co)})
+        w = world.at(tk, ring, ring_vel)
+        co = ctl.step(control_inputs(q, dq, w, **world.ages()))
+        out.add(k, tk, {CONTROLLER_STATE.name: controller_fields(co)
+                        | world_fields(w, scn.controller.ring_radius)})
     return out.columns
+
+
+def ring_at(cols: dict[str, np.ndarray], geom: object, t: float) -> tuple[float, float]:
+    """The ring pose of the newest recorded tick at or before ``t`` (s; else the first)."""
+    k = max(int(np.searchsorted(cols['t'], t + 1e-9, side='right')) - 1, 0)
+    return fk_jacobian(geom, float(cols['q1'][k]), float(cols['q2'][k]))[0]
 
 
 def compare(rec: Recording, again: dict[str, np.ndarray]) -> dict[str, Any]:
@@ -102,7 +118,8 @@ def compare(rec: Recording, again: dict[str, np.ndarray]) -> dict[str, Any]:
     for name, (a, b) in {'torque_nm': (('tau1', 'tau2'), ('tau1', 'tau2')),
                          'env_force_n': (('fe_x', 'fe_y'), ('fe_x', 'fe_y')),
                          'tracking_force_n': (('ft_x', 'ft_y'), ('ft_x', 'ft_y')),
-                         'finger_m': (('f_x', 'f_y'), ('f_x', 'f_y'))}.items():
+                         'finger_m': (('ctl_f_x', 'ctl_f_y'), ('ctl_f_x', 'ctl_f_y'))
+                         }.items():
         d = np.hypot(again[a[0]] - cols[b[0]], again[a[1]] - cols[b[1]])
         d = d[np.isfinite(d)]
         res[f'{name}_rms'] = float(np.sqrt(np.mean(d ** 2))) if len(d) else math.nan

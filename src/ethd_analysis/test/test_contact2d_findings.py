@@ -35,7 +35,8 @@ def test_every_scenario_slides_without_saturation(runs):
         assert m['slide_s'] > 1.0, name            # a real sliding phase
         assert m['contact_saturated_ticks'] == 0, name
         assert m['contact_torque_peak_nm'] < 1.0, name  # well below the 4 N.m limit
-        assert m['stale_ticks'] == 0, name
+        # step 0 only: the first local scene model is in from step 1 (ethd_device.step_inputs)
+        assert m['stale_ticks'] <= 1, name
         assert 0.8 < m['slide_fn_mean_n'] < 2.5, name  # the operator presses on
 
 

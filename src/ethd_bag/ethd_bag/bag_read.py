@@ -3,8 +3,10 @@ Read a bag of the graph or of the headless runner back into per-tick columns.
 
 The columns and labels are those of :mod:`ethd_bag.schema` that the bag's topics carry, each
 aligned on the ticks of ``ethd/controller_state``; messages of the other 1 kHz topics are matched
-to those ticks by header stamp. The topics may be in a namespace (``/left/ethd/...``): the one
-stored in the bag's metadata (``ethd.namespace``) or the one its topics show.
+to those ticks by header stamp. The streams of their own rate (the finger states and the
+contacts, 300 Hz) are read into :attr:`Recording.streams`, a row per message. The topics may
+be in a namespace (``/left/ethd/...``): the one stored in the bag's metadata
+(``ethd.namespace``) or the one its topics show.
 
 Foreign data does not stop the analysis: a message of another type on a topic, one that cannot
 be decoded, with an array field too short, or a scan whose sensor count differs from the other
@@ -29,8 +31,10 @@ from ethd_bag.schema import (
     PROXIMITY,
     REQUIRED,
     SCENARIO_KEY,
+    STREAMS,
     TICK_TOPIC,
     Enum,
+    Stream,
     Topic,
     label_path,
     namespaces_of,
@@ -61,6 +65,8 @@ class Recording:
     #: s, the stamp of the first tick: ``columns['t']`` counts from it (real-time bags carry
     #: wall-clock stamps, lockstep bags sim time)
     t0: float = 0.0
+    #: topic name (relative) -> its stream (``schema.STREAMS``), times relative to ``t0``
+    streams: dict[str, Stream] = field(default_factory=dict)
 
     @property
     def modes(self) -> list[str]:
@@ -241,7 +247,8 @@ def read_recording(path: str | Path, namespace: str | None = None) -> Recording:
         if missing:
             raise BagError(f'{path}: lacks topic(s) {", ".join(missing)} needed for analysis')
         ts = typestore()
-        by_topic: dict[str, Topic] = {resolve(t.name, ns): t for t in tick_topics()}
+        by_topic: dict[str, Topic] = {resolve(t.name, ns): t
+                                      for t in (*tick_topics(), *STREAMS)}
         scan_topic = resolve(PROXIMITY.name, ns)
         rows = {name: _Rows(t, ts.fielddefs[t.msgtype][0]) for name, t in by_topic.items()}
         scans: list[tuple[float, np.ndarray, np.ndarray]] = []
@@ -286,8 +293,12 @@ def read_recording(path: str | Path, namespace: str | None = None) -> Recording:
     t0 = ticks[0]  # times relative to the first tick (real-time bags carry wall-clock stamps)
     cols: dict[str, np.ndarray] = {'t': np.array(ticks) - t0}
     labels: dict[str, list[str]] = {}
+    streams: dict[str, Stream] = {}
     for name, r in rows.items():
         if name not in topics:
+            continue
+        if not r.topic.per_tick:
+            streams[r.topic.name] = _stream(r, t0)
             continue
         t = r.topic
         nan = ((np.nan,) * len(t.columns), ('',) * len(t.labels))
@@ -299,7 +310,18 @@ def read_recording(path: str | Path, namespace: str | None = None) -> Recording:
             labels[c] = [d[1][i] for d in data]
     scan_t, scan_counts, angles = _good_scans(scans, lambda why: skip(scan_topic, why))
     return Recording(path, cols, bag_scenario(path), counts, labels, scan_t - t0, scan_counts,
-                     angles, ns, {k: dict(v) for k, v in skipped.items()}, float(t0))
+                     angles, ns, {k: dict(v) for k, v in skipped.items()}, float(t0), streams)
+
+
+def _stream(r: _Rows, t0: float) -> Stream:
+    """A stream's rows, in stamp order, with times relative to ``t0``."""
+    stamps = sorted(r.rows)
+    t = r.topic
+    arr = np.array([r.rows[k][0] for k in stamps], dtype=float).reshape(len(stamps),
+                                                                        len(t.columns))
+    return Stream(np.array(stamps, dtype=float) - t0,
+                  {c: arr[:, i] for i, c in enumerate(t.columns)},
+                  {c: [r.rows[k][1][i] for k in stamps] for i, c in enumerate(t.labels)})
 
 
 def _good_scans(scans: list[tuple[float, np.ndarray, np.ndarray]],

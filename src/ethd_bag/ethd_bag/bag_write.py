@@ -3,9 +3,9 @@ Write a run (the headless runner's log) as a rosbag2 bag with the graph's topics
 
 What goes where is :mod:`ethd_bag.schema`: every column and label of a tick into its message
 field, the topic's constant fields, the header (stamp = the tick's time, the topic's frame) and
-``seq`` (the tick, or the scan's index). The bag's metadata carries the scenario
-(``custom_data['ethd.scenario']``, YAML) so analysis can name it, and the namespace
-(``ethd.namespace``).
+``seq`` (the tick, or the message's index in its stream: scans, finger states, contacts).
+The bag's metadata carries the scenario (``custom_data['ethd.scenario']``, YAML) so analysis
+can name it, and the namespace (``ethd.namespace``).
 """
 
 from __future__ import annotations
@@ -24,8 +24,10 @@ from ethd_bag.schema import (
     NAMESPACE_KEY,
     PROXIMITY,
     SCENARIO_KEY,
+    STREAMS,
     TOPICS,
     Enum,
+    Stream,
     Topic,
     label_path,
     normalise_namespace,
@@ -41,10 +43,11 @@ _NUMPY = {'bool': np.bool_, 'int8': np.int8, 'uint8': np.uint8, 'int16': np.int1
 
 
 class RunLog(Protocol):
-    """What the writer needs of a run: per-tick columns and labels, the scans."""
+    """What the writer needs of a run: per-tick columns and labels, the streams, the scans."""
 
     ticks: Mapping[str, np.ndarray]
     labels: Mapping[str, Sequence[str]]
+    streams: Mapping[str, Stream]   # topic name -> its stream (schema.STREAMS)
     scan_t: np.ndarray
     scan_counts: np.ndarray
     angles: np.ndarray
@@ -160,18 +163,11 @@ def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap',
         writer.set_custom_data(NAMESPACE_KEY, ns or '/')
         conns = {t.name: writer.add_connection(resolve(t.name, ns), t.msgtype, typestore=ts)
                  for t in TOPICS}
-        plans = []
-        for topic in TOPICS:
-            if not topic.per_tick:
-                continue
-            f = _Fields(ts, topic)
-            scalars = [(f.setter(p), T[c]) for c, p in topic.columns.items()
-                       if not isinstance(parse_path(p)[1], int)]
-            scalars += [(f.setter(label_path(s), s if isinstance(s, Enum) else None), L[c])
-                        for c, s in topic.labels.items()]
-            arrays = [(top, [T[c] for _, c in sorted(items)])
-                      for top, items in f.arrays(topic.columns).items()]
-            plans.append((f, scalars, arrays))
+        plans = [_plan(ts, topic, T, L) for topic in TOPICS if topic.per_tick]
+        streams = [(_plan(ts, topic, log.streams[topic.name].columns,
+                          log.streams[topic.name].labels), log.streams[topic.name].t)
+                   for topic in STREAMS if topic.name in log.streams]
+        next_msg = [0] * len(streams)
         scan = _Fields(ts, PROXIMITY)
         fields = PROXIMITY.columns  # the log's scan attributes -> fields
         scan.set_array(fields['angles'], list(log.angles))
@@ -186,12 +182,40 @@ def write_bag(log: RunLog, path: str | Path, storage: str = 'mcap',
                 writer.write(conns[PROXIMITY.name], stamp,
                              ts.serialize_cdr(scan.msg, PROXIMITY.msgtype))
                 j += 1
-            for f, scalars, arrays in plans:
-                f.stamp(ts, stamp, k)
-                for put, values in scalars:
-                    put(values[k])
-                for top, cols in arrays:
-                    f.set_array(top, [c[k] for c in cols])
-                writer.write(conns[f.topic.name], stamp,
-                             ts.serialize_cdr(f.msg, f.topic.msgtype))
+            for i, (plan, times) in enumerate(streams):
+                while next_msg[i] < len(times) and times[next_msg[i]] <= t + 1e-12:
+                    m = next_msg[i]
+                    _write(writer, conns, ts, plan, int(round(float(times[m]) * 1e9)), m,
+                           stamp)
+                    next_msg[i] += 1
+            for plan in plans:
+                _write(writer, conns, ts, plan, stamp, k, stamp)
     return path
+
+
+_Plan = tuple[_Fields, list[tuple[Callable[[Any], None], Any]], list[tuple[str, list[Any]]]]
+
+
+def _plan(ts: Typestore, topic: Topic, cols: Mapping[str, Any],
+          labels: Mapping[str, Any]) -> _Plan:
+    """How one topic's messages are filled from its columns and labels."""
+    f = _Fields(ts, topic)
+    scalars = [(f.setter(p), cols[c]) for c, p in topic.columns.items()
+               if not isinstance(parse_path(p)[1], int)]
+    scalars += [(f.setter(label_path(s), s if isinstance(s, Enum) else None), labels[c])
+                for c, s in topic.labels.items()]
+    arrays = [(top, [cols[c] for _, c in sorted(items)])
+              for top, items in f.arrays(topic.columns).items()]
+    return f, scalars, arrays
+
+
+def _write(writer: Writer, conns: dict[str, Any], ts: Typestore, plan: _Plan, stamp: int,
+           k: int, bag_time: int) -> None:
+    """Write row ``k`` of a plan's columns as one message stamped ``stamp`` (ns)."""
+    f, scalars, arrays = plan
+    f.stamp(ts, stamp, k)
+    for put, values in scalars:
+        put(values[k])
+    for top, cols in arrays:
+        f.set_array(top, [c[k] for c in cols])
+    writer.write(conns[f.topic.name], bag_time, ts.serialize_cdr(f.msg, f.topic.msgtype))

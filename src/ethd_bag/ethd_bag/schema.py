@@ -49,7 +49,7 @@ class Topic:
     labels: dict[str, str | Enum] = field(default_factory=dict)  # label -> field path or Enum
     constants: dict[str, Any] = field(default_factory=dict)  # field -> value the writer sets
     seq: bool = False             # a ``uint32 seq`` right after the header, +1 per message
-    per_tick: bool = True         # False: its own stream (the 300 Hz scans)
+    per_tick: bool = True         # False: its own stream (the scans, the finger states, ...)
 
 
 JOINT_NAMES = ('joint1', 'joint2')
@@ -65,23 +65,31 @@ JOINT_STATES = Topic(
     columns={'q1': 'position[0]', 'q2': 'position[1]', 'dq1': 'velocity[0]',
              'dq2': 'velocity[1]', 'effort1': 'effort[0]', 'effort2': 'effort[1]'},
     constants={'name': JOINT_NAMES})
+#: The finger estimator's Kalman state, once per scan (300 Hz): a stream of its own.
 FINGER = Topic(
-    'ethd/finger', 'ethd_msgs/msg/FingerState', 'base', seq=True,
+    'ethd/finger', 'ethd_msgs/msg/FingerState', 'base', seq=True, per_tick=False,
     columns={'f_valid': 'valid', 'f_rx': 'position_ring.x', 'f_ry': 'position_ring.y',
              'f_x': 'position_base.x', 'f_y': 'position_base.y', 'f_vx': 'velocity.x',
              'f_vy': 'velocity.y', 'f_radius': 'radius', 'f_age': 'measurement_age',
-             'f_used': 'sensors_used', 'f_residual': 'fit_residual'},
+             'f_used': 'sensors_used', 'f_residual': 'fit_residual',
+             'f_vrx': 'velocity_ring.x', 'f_vry': 'velocity_ring.y',
+             'f_ring_x': 'ring_position.x', 'f_ring_y': 'ring_position.y',
+             **{f'f_p{i}': f'covariance[{i}]' for i in range(16)}},
     labels={'f_method': Enum('method', {'polygon': 'METHOD_POLYGON',
-                                        'circle_fit': 'METHOD_CIRCLE_FIT'})})
+                                        'circle_fit': 'METHOD_CIRCLE_FIT'}),
+            'f_frame': Enum('frame', {'base': 'FRAME_BASE', 'ring': 'FRAME_RING'})})
+#: The virtual environment's contact and local model, once per finger state: a stream.
 CONTACT = Topic(
-    'ethd/contact', 'ethd_msgs/msg/ContactState', 'base', seq=True,
-    columns={'c_d_finger': 'd_finger', 'c_d_ring': 'd_ring', 'c_d_fc': 'd_finger_center',
-             'c_d_rc': 'd_ring_center', 'c_nx': 'normal.x', 'c_ny': 'normal.y',
-             'c_nrx': 'normal_ring.x', 'c_nry': 'normal_ring.y', 'c_px': 'closest_point.x',
-             'c_py': 'closest_point.y', 'c_prx': 'closest_point_ring.x',
-             'c_pry': 'closest_point_ring.y', 'c_finger_radius': 'finger_radius',
-             'c_ring_radius': 'ring_radius'},
-    labels={'c_object': 'object_id', 'c_object_ring': 'object_id_ring'})
+    'ethd/contact', 'ethd_msgs/msg/ContactState', 'base', seq=True, per_tick=False,
+    columns={'ve_d_finger': 'd_finger', 've_d_ring': 'd_ring', 've_d_fc': 'd_finger_center',
+             've_d_rc': 'd_ring_center', 've_nx': 'normal.x', 've_ny': 'normal.y',
+             've_nrx': 'normal_ring.x', 've_nry': 'normal_ring.y', 've_px': 'closest_point.x',
+             've_py': 'closest_point.y', 've_prx': 'closest_point_ring.x',
+             've_pry': 'closest_point_ring.y', 've_finger_radius': 'finger_radius',
+             've_ring_radius': 'ring_radius', 've_blend': 'blend_radius', 've_reach': 'reach',
+             've_version': 'scene_version', 've_ramp_scale': 'ramp_scale',
+             've_ramp_rate': 'ramp_rate'},
+    labels={'ve_object': 'object_id', 've_object_ring': 'object_id_ring'})
 #: ControllerState's status constants by value (STATUS_OK, _STALE, _INVALID, _TIMING)
 STATUS_NAMES = {0: 'OK', 1: 'STALE', 2: 'INVALID', 3: 'TIMING'}
 CONTROLLER_STATE = Topic(
@@ -96,9 +104,17 @@ CONTROLLER_STATE = Topic(
              'rf_used': 'finger_radius_used', 'rf_est': 'finger_radius_estimate',
              'rf_conf': 'finger_radius_confidence', 'rf_weight': 'finger_radius_weight',
              'port_power': 'port_power', 'port_energy': 'port_energy',
-             'passivity': 'passivity', 'pc_damping': 'passivity_damping'},
+             'passivity': 'passivity', 'pc_damping': 'passivity_damping',
+             # the world the law saw: the local model's contacts, the extrapolated finger
+             'c_d_fc': 'd_finger_center', 'c_d_rc': 'd_ring_center', 'c_nx': 'normal.x',
+             'c_ny': 'normal.y', 'c_nrx': 'normal_ring.x', 'c_nry': 'normal_ring.y',
+             'c_px': 'closest_point.x', 'c_py': 'closest_point.y',
+             'c_prx': 'closest_point_ring.x', 'c_pry': 'closest_point_ring.y',
+             'ctl_f_vx': 'finger_velocity.x', 'ctl_f_vy': 'finger_velocity.y',
+             'ctl_m_age': 'measurement_age', 'ctl_ring_radius': 'ring_radius'},
     labels={'mode': 'mode', 'status_reason': 'status_reason',
-            'rf_status': 'finger_radius_status', 'passivity_reason': 'passivity_reason'})
+            'rf_status': 'finger_radius_status', 'passivity_reason': 'passivity_reason',
+            'c_object': 'object_id', 'c_object_ring': 'object_id_ring'})
 JOINT_TORQUES = Topic(
     'ethd/joint_torques', 'sensor_msgs/msg/JointState', 'base',
     columns={'cmd_tau1': 'effort[0]', 'cmd_tau2': 'effort[1]'},
@@ -118,7 +134,9 @@ BY_NAME = {t.name: t for t in TOPICS}
 #: The topic whose messages define the ticks of a recording (and its namespace).
 TICK_TOPIC = CONTROLLER_STATE.name
 #: Topics the analysis cannot do without (the finger-dependent metrics need the truth).
-REQUIRED = (CONTROLLER_STATE.name, CONTACT.name, FINGER_TRUTH.name)
+REQUIRED = (CONTROLLER_STATE.name, FINGER_TRUTH.name)
+#: The streams of their own rate besides the scans: recorded per message, not per tick.
+STREAMS: tuple[Topic, ...] = (FINGER, CONTACT)
 #: Other topics of the graph: recorded, not analysed.
 MARKERS = ('ethd/markers', 'visualization_msgs/msg/MarkerArray')
 CLOCK = ('/clock', 'rosgraph_msgs/msg/Clock')
@@ -223,6 +241,54 @@ class TickColumns:
             column[k] = _parsed_value(published[topic], top, sub)
         for topic, labels, top, sub in self._labels:
             labels[k] = str(_parsed_value(published[topic], top, sub))
+
+
+class StreamColumns:
+    """
+    One stream's columns and labels (a row per message), filled as its messages come.
+
+    ``add(t, fields)`` stores a message of time ``t`` (s); :meth:`arrays` gives ``t`` and the
+    columns as numpy arrays, the labels as lists.
+    """
+
+    def __init__(self, topic: Topic) -> None:
+        """An empty stream of ``topic``."""
+        self.topic = topic
+        self._t: list[float] = []
+        self._cols = [(c, *parse_path(p)) for c, p in topic.columns.items()]
+        self._labels = [(c, *parse_path(label_path(s))) for c, s in topic.labels.items()]
+        self._rows: list[tuple[float, ...]] = []
+        self._lrows: list[tuple[str, ...]] = []
+
+    def add(self, t: float, fields: Mapping[str, Any]) -> None:
+        """Store one message: its time (s) and its fields (message-shaped values)."""
+        self._t.append(t)
+        self._rows.append(tuple(float(_parsed_value(fields, top, sub))
+                                for _, top, sub in self._cols))
+        self._lrows.append(tuple(str(_parsed_value(fields, top, sub))
+                                 for _, top, sub in self._labels))
+
+    def arrays(self) -> Stream:
+        """The stream so far."""
+        n = len(self._t)
+        arr = np.array(self._rows, dtype=float).reshape(n, len(self._cols))
+        return Stream(np.array(self._t, dtype=float),
+                      {c: arr[:, i] for i, (c, _, _) in enumerate(self._cols)},
+                      {c: [r[i] for r in self._lrows] for i, (c, _, _) in
+                       enumerate(self._labels)})
+
+
+@dataclass
+class Stream:
+    """One stream of a run: message times (s), columns and labels, a row per message."""
+
+    t: np.ndarray
+    columns: dict[str, np.ndarray]
+    labels: dict[str, list[str]]
+
+    def __len__(self) -> int:
+        """Messages."""
+        return len(self.t)
 
 
 def normalise_namespace(namespace: str | None) -> str:

@@ -10,7 +10,8 @@ from rosbags.typesys.store import Typestore
 
 from ethd_device.paths import package_data
 
-ETHD_MSGS = ('ProximityScan', 'FingerState', 'ContactState', 'ControllerState', 'FingerTruth')
+ETHD_MSGS = ('SceneObject', 'ProximityScan', 'FingerState', 'ContactState', 'ControllerState',
+             'FingerTruth')
 
 
 def msg_dir() -> Path:

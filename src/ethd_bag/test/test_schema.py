@@ -59,7 +59,8 @@ def test_names_are_unique_and_relative():
                                         'ethd/finger_truth'}
     # the estimated finger has one name; what the metrics and figures read is there
     assert BY_NAME['ethd/finger'].columns['f_x'] == 'position_base.x'
-    for c in ('t', 'f_x', 'ring_x', 'true_x', 'true_radius', 'fe_x', 'ft_x', 'fc_x', 'c_px',
+    assert 'f_x' in BY_NAME['ethd/finger'].columns and not BY_NAME['ethd/finger'].per_tick
+    for c in ('t', 'ctl_f_x', 'ring_x', 'true_x', 'true_radius', 'fe_x', 'ft_x', 'fc_x', 'c_px',
               'c_nx', 'c_d_fc', 'd_f', 'status', 'tau1', 'q1', 'dq1'):
         assert c in tick_columns(), c
 
@@ -91,7 +92,12 @@ def test_headless_logs_the_schema_columns(short_log):
     assert tuple(short_log.labels) == tick_labels()
     n = len(short_log.ticks['t'])
     assert n == 301 and all(len(v) == n for v in short_log.labels.values())
-    assert set(short_log.labels['f_method']) == {'circle_fit'}
+    finger = short_log.streams['ethd/finger']
+    assert set(finger.labels['f_method']) == {'circle_fit'}
+    assert len(finger) == len(short_log.scan_t)      # one finger state per scan (lag 0)
+    assert np.array_equal(finger.t, short_log.scan_t)
+    contact = short_log.streams['ethd/contact']
+    assert np.array_equal(contact.t, finger.t)        # one local model per finger state
 
 
 @pytest.mark.parametrize('namespace', ['', '/left'])
@@ -111,6 +117,12 @@ def test_written_bag_reads_back_into_the_same_columns(short_log, tmp_path, names
     assert rec.labels == short_log.labels
     assert np.array_equal(rec.scan_counts, short_log.scan_counts)
     assert np.array_equal(rec.angles, short_log.angles)
+    for name, stream in short_log.streams.items():  # the 300 Hz streams, a row per message
+        got = rec.streams[name]
+        assert np.allclose(got.t, stream.t, rtol=0, atol=1e-9), name
+        for c, v in stream.columns.items():
+            assert np.array_equal(got.columns[c], v, equal_nan=True), (name, c)
+        assert got.labels == stream.labels, name
     # the estimator method is stored as the message's constant
     with AnyReader([bag], default_typestore=typestore()) as r:
         conns = [c for c in r.connections if c.topic == resolve('ethd/finger', namespace)]
@@ -121,5 +133,4 @@ def test_written_bag_reads_back_into_the_same_columns(short_log, tmp_path, names
 
 def test_rerun_columns_come_from_the_schema():
     from ethd_analysis.rerun import RERUN_COLUMNS
-    assert set(RERUN_COLUMNS) == set(BY_NAME['ethd/finger'].columns) | set(
-        BY_NAME['ethd/controller_state'].columns)
+    assert set(RERUN_COLUMNS) == set(BY_NAME['ethd/controller_state'].columns)

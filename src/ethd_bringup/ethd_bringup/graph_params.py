@@ -44,7 +44,7 @@ def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> di
         ('control_mode' if f.name == 'mode' else f.name):
             (list(v) if isinstance(v := getattr(c, f.name), tuple) else v)
         for f in fields(c) if f.name != 'dt'}
-    ctl.update({'rate': rate, **lock, **wait})
+    ctl.update({'rate': rate, 'sensor_latency': scn.sensor_latency, **lock, **wait})
     return {
         'ethd_sim': {'scenario': str(scenario_file), 'exit_when_done': True, **lock},
         'ethd_ring_driver': {'backend': 'sim', 'noise': scn.sensor_noise, 'seed': scn.seed,
@@ -60,7 +60,7 @@ def node_parameters(scn: Scenario, scenario_file: str | Path, timing: str) -> di
                            'rate': rate, **lock, **wait},
         'ethd_virtual_env': {'scene_file': str(scenario_file),
                              'finger_radius': c.finger_radius,
-                             'ring_radius': c.ring_radius, **lock, **wait},
+                             'ring_radius': c.ring_radius, **lock},
         'ethd_controller': ctl,
     }
 

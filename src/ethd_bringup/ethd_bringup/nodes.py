@@ -45,7 +45,7 @@ def joint_state_subscribers(deployment: str, record: bool, own: tuple[str, ...] 
 
     :param own: composed: executables of :data:`GRAPH` that still run in their own process.
     """
-    readers = {'estimator', 'virtual_env', 'controller'}  # the nodes that tick on it
+    readers = {'estimator', 'controller'}  # the nodes that read it (the controller ticks on it)
     if deployment != 'composed':
         return len(readers) + (1 if record else 0)
     # composed: the composed readers share one subscription (the in-process bus)

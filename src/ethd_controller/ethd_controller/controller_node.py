@@ -1,31 +1,37 @@
 """
-The /ethd_controller node: the switch or the smooth law at the control rate.
+The /ethd_controller node: the switch or the smooth law at the control rate, on a local world.
 
-Subscribes ``joint_states``, ``ethd/finger`` and ``ethd/contact``; publishes
-``ethd/joint_torques`` (sensor_msgs/JointState, effort = saturated torques, N.m) and
-``ethd/controller_state`` once per tick (relative names: ``/joint_states``, ``/ethd/...`` in
-the root namespace), with the R_f in use and the radius estimate
-(:mod:`ethd_controller.radius_estimate`) and the passivity observer's port power, energy and
-verdict (:mod:`ethd_controller.passivity`). ``control_mode`` (switch | smooth) and every gain can
-be changed at run time (``ros2 param set`` / ``ethd param set``); a change takes effect at the
-next tick, atomically, and is logged. Inputs older than ``stale_timeout`` (or a proximity
-measurement older than ``measurement_timeout``), missing, or holding NaN/inf give zero torque
-with the reason in the state; the law resumes by itself when fresh data returns.
+Subscribes ``joint_states`` (1 kHz: each one is a tick), ``ethd/finger`` (the estimator's
+Kalman state, once per scan) and ``ethd/contact`` (the virtual environment's local model of
+the scene, once per finger state); publishes ``ethd/joint_torques`` (sensor_msgs/JointState,
+effort = saturated torques, N.m) and ``ethd/controller_state`` once per tick (relative names:
+``/joint_states``, ``/ethd/...`` in the root namespace). Only the sim and the controller
+exchange messages at 1 kHz: at each tick the controller extrapolates the newest finger state
+to the tick and evaluates the newest local model there (:mod:`ethd_controller.local_world`;
+which state and model step k uses: :mod:`ethd_device.step_inputs`), with the R_f in use and
+the radius estimate (:mod:`ethd_controller.radius_estimate`) and the passivity observer's
+port power, energy and verdict (:mod:`ethd_controller.passivity`). ``control_mode`` (switch |
+smooth) and every gain can be changed at run time (``ros2 param set`` / ``ethd param set``); a
+change takes effect at the next tick, atomically, and is logged. Inputs older than
+``stale_timeout`` (or a proximity measurement older than ``measurement_timeout``), missing,
+or holding NaN/inf give zero torque with the reason in the state; the law resumes by itself
+when fresh data returns.
 
-Tick k runs when the joint state, the finger estimate and the contact of step k are all in
-(:mod:`ethd_ros.ticks`): the loop is paced by the sim's joint states, in real time as in
-lockstep. A missing input counts as stale after ``tick_timeout`` (real time) or
-``lockstep_timeout`` (lockstep) s of wall time. Outputs carry the stamp of the step's joint
-state; in real time the input ages are taken at the wall-clock time of the tick, and an input
-counts as old as the longer of its stamp's age and the time since it arrived (wall clock): a
-sender whose clock is ahead cannot make old data look fresh. A stamp more than 1 ms in the
-future, or a negative measurement age, is refused (zero torque, STATUS_INVALID).
+Real time: a tick runs as soon as its joint state comes, with the newest finger state and
+model that have come; an input counts as old as the longer of its stamp's age and the time
+since it arrived (wall clock): a sender whose clock is ahead cannot make old data look fresh.
+Lockstep: tick k waits for the finger state stamped k when a scan is delivered at k, and for
+the model stamped k - 1 when one was made then (:mod:`ethd_ros.ticks`), at most
+``lockstep_timeout`` s of wall time. Outputs carry the stamp of the step's joint state. A stamp
+more than 1 ms in the future, or a negative measurement age, is refused (zero torque,
+STATUS_INVALID).
 """
 
 from __future__ import annotations
 
 from dataclasses import fields, replace
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -51,18 +57,26 @@ from ethd_controller.controller import (
     ControllerParams,
     ControlOutput,
 )
+from ethd_controller.local_world import LocalWorld, WorldAt, control_inputs
 from ethd_controller.passivity import PASSIVITY_CONTROL
 from ethd_controller.radius_estimate import RADIUS_SOURCES
-from ethd_device.device import CONTROL_RATE
+from ethd_device.device import CONTROL_RATE, SENSOR_RATE, DeviceParams
+from ethd_device.errors import ConfigError
+from ethd_device.five_bar import fk_jacobian
+from ethd_device.ring_sensors import latency_ticks
+from ethd_device.step_inputs import MODEL_DELAY_STEPS, finger_due, model_due
+from ethd_estimator.estimator import FingerSnapshot
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
+from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import to_ns
 from ethd_ros.throttle import Throttled
 from ethd_ros.tick_gate import Tick
 from ethd_ros.ticks import TRIGGER, TRIGGER_TOPIC, TickInputs, arrival_ages, timing_params
-from ethd_ros.wire import M, WirePublisher, header, point, vec
+from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
+from ethd_virtual_env.local_model import LocalModel, model_from_wire
 
 JOINT_NAMES = ['joint1', 'joint2']
 #: s between two counts of the inputs' publishers
@@ -143,7 +157,11 @@ PARAMS = [
           hi=PASSIVITY_DAMPING_RANGE[1]),
     Param('rate', float(CONTROL_RATE), "Hz, control rate (the sim's step rate: sets the "
           'period of the filtered differences)', lo=1.0, hi=100000.0, read_only=True),
-    *timing_params('the finger estimate and the contact of its step'),
+    Param('sensor_rate', float(SENSOR_RATE), 'Hz, scan rate of the ring driver (lockstep: '
+          'the steps that wait for a finger state)', lo=1.0, hi=5000.0, read_only=True),
+    Param('sensor_latency', 0.0, "s from a scan's sampling to its delivery (lockstep: the "
+          "ring driver's latency)", lo=0.0, hi=0.1, read_only=True),
+    *timing_params('the finger state and the scene model it uses'),
 ]
 _FIELDS = {f.name for f in fields(ControllerParams)}
 
@@ -154,6 +172,47 @@ def controller_params(values: dict[str, Any]) -> ControllerParams:
           if k in _FIELDS}
     return ControllerParams(mode=values['control_mode'], dt=1.0 / values['rate'],
                             **kw).validated()
+
+
+FRAMES = {FingerState.FRAME_BASE: 'base', FingerState.FRAME_RING: 'ring'}
+
+
+def snapshot(fs: Any) -> FingerSnapshot:
+    """The estimator's state of a FingerState message (rosbags or rclpy object)."""
+    stamp = to_ns(fs.header.stamp) * 1e-9
+    ring = FRAMES.get(int(getattr(fs, 'frame', 0)), 'base') == 'ring'
+    pos = fs.position_ring if ring else fs.position_base
+    vel = fs.velocity_ring if ring else fs.velocity
+    age = float(fs.measurement_age)
+    return FingerSnapshot(
+        stamp, bool(fs.valid), 'ring' if ring else 'base', float(pos.x), float(pos.y),
+        float(vel.x), float(vel.y), float(fs.position_ring.x), float(fs.position_ring.y),
+        float(fs.radius), int(fs.sensors_used), float(fs.fit_residual),
+        stamp - age if age >= -AGE_EPSILON else stamp + 1.0,  # negative: refused as such
+        (float(fs.ring_position.x), float(fs.ring_position.y)))
+
+
+def local_model(cs: Any) -> LocalModel:
+    """
+    The local model of a ContactState message.
+
+    :raises ConfigError: an object of an unknown type, values that do not fit it, non-finite
+        numbers.
+    """
+    try:
+        model = model_from_wire(
+            to_ns(cs.header.stamp) * 1e-9,
+            [(str(o.id), str(o.type), [float(v) for v in o.values]) for o in cs.objects],
+            float(cs.blend_radius), float(cs.reach), int(cs.scene_version),
+            float(cs.ramp_scale), float(cs.ramp_rate), float(cs.finger_radius),
+            float(cs.ring_radius))
+    except KeyError as exc:
+        raise ConfigError(f'local model: unknown shape type {exc}') from None
+    for v in (model.reach, model.ramp_scale, model.ramp_rate, model.finger_radius,
+              model.ring_radius):
+        if not math.isfinite(v):
+            raise ConfigError('local model: reach, ramp and radii must be finite')
+    return model
 
 
 class ControllerNode(Node):
@@ -168,17 +227,34 @@ class ControllerNode(Node):
         self.params = p = NodeParams(self, specs, validate=controller_params,
                                      apply=self._apply)
         self.ctl = Controller(controller_params(p.values))
+        self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
+        self.world = LocalWorld()
+        # wall-clock arrival of the finger state and of the model in use (real time)
+        self._arrived: dict[str, float] = {}
         self.pub_tau = WirePublisher(self, JointState, 'ethd/joint_torques', self.lockstep)
         self.pub_state = WirePublisher(self, ControllerState, 'ethd/controller_state',
                                        self.lockstep)
-        self.ticks = TickInputs(self, p, self._on_tick, {
-            'finger': (FingerState, 'ethd/finger'), 'contact': (ContactState, 'ethd/contact')})
+        self._lag = latency_ticks(p['sensor_latency'], p['rate'])
+        if self.lockstep:
+            step_ns = int(round(1e9 / p['rate']))
+            self.ticks = TickInputs(
+                self, p, self._on_tick, {'finger': (FingerState, 'ethd/finger'),
+                                         'contact': (ContactState, 'ethd/contact')},
+                self._required, {'contact': MODEL_DELAY_STEPS * step_ns})
+        else:
+            self.ticks = TickInputs(self, p, self._on_tick)
+            qos = stream_qos(False)
+            subscribe(self, FingerState, 'ethd/finger', self._on_finger, qos)
+            subscribe(self, ContactState, 'ethd/contact', self._on_contact, qos)
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
         self.seq = 0
         self._was_ok = True
         self._last_tick_ns: int | None = None
         self._warn = Throttled(self.get_logger().warning, 1.0)
+        self._warn_input = Throttled(self.get_logger().warning, 1.0)
+        self._finger_msg: Any = None
+        self._contact_msg: Any = None
         # a second publisher on an input (a second graph, a bag player) would mix two streams
         self._inputs = (TRIGGER_TOPIC, 'ethd/finger', 'ethd/contact')
         self._mixed = ''
@@ -193,6 +269,16 @@ class ControllerNode(Node):
             self.get_logger().info(f'control_mode: {old} -> {self.ctl.mode} (from the next '
                                    'tick)')
 
+    def _required(self, stamp: int) -> frozenset[str]:
+        p = self.params
+        k = int(round(stamp * p['rate'] / 1e9))
+        need = set()
+        if finger_due(k, p['rate'], p['sensor_rate'], self._lag):
+            need.add('finger')
+        if model_due(k, p['rate'], p['sensor_rate'], self._lag):
+            need.add('contact')
+        return frozenset(need)
+
     def _check_publishers(self) -> None:
         many = [(t, n) for t in self._inputs if (n := self.count_publishers(t)) > 1]
         mixed = ('more than one publisher on ' + ', '.join(
@@ -205,12 +291,58 @@ class ControllerNode(Node):
             self.get_logger().info('one publisher per input again')
         self._mixed = mixed
 
+    # --- the slow inputs: the finger state and the local model -------------------------------
+    def _on_finger(self, msg: Any) -> None:
+        """Real time: the newest finger state (by stamp) replaces the one in use."""
+        if self._take_finger(msg):
+            self._arrived['finger'] = time.monotonic()
+
+    def _on_contact(self, msg: Any) -> None:
+        """Real time: the newest local model replaces the one in use."""
+        if self._take_contact(msg):
+            self._arrived['contact'] = time.monotonic()
+
+    def _take_finger(self, msg: Any) -> bool:
+        old = self._finger_msg
+        if old is not None and to_ns(msg.header.stamp) < to_ns(old.header.stamp):
+            return False
+        try:
+            self.world.finger = snapshot(msg)
+        except (TypeError, ValueError, AttributeError) as exc:
+            self._warn_input(f'ignoring a malformed finger state: {exc}')
+            return False
+        self._finger_msg = msg
+        return True
+
+    def _take_contact(self, msg: Any) -> bool:
+        old = self._contact_msg
+        if old is not None and to_ns(msg.header.stamp) < to_ns(old.header.stamp):
+            return False
+        try:
+            self.world.model = local_model(msg)
+        except (ConfigError, TypeError, ValueError, AttributeError) as exc:
+            self._warn_input(f'ignoring a malformed local scene model (the last good one ages '
+                             f'until stale): {exc}')
+            return False
+        self._contact_msg = msg
+        return True
+
     # --- ticks --------------------------------------------------------------------------------
     def _on_tick(self, tick: Tick) -> None:
         now = tick.stamp if self.lockstep else self.get_clock().now().nanoseconds
         got = tick.inputs
+        if self.lockstep:
+            for name, take in (('finger', self._take_finger), ('contact', self._take_contact)):
+                if got.get(name) is not None:
+                    take(got[name])
         arrived = None if self.lockstep else arrival_ages(tick)
-        inp = inputs(now, got.get(TRIGGER), got.get('finger'), got.get('contact'), arrived)
+        if arrived is not None:
+            mono = time.monotonic()
+            for name in ('finger', 'contact'):
+                arrived[name] = mono - self._arrived[name] if name in self._arrived \
+                    else math.inf
+        js = got.get(TRIGGER)
+        w, inp = self._world(tick.stamp, now, js, arrived)
         if not self.lockstep:  # the timing guard sees the wall-clock period (lockstep: nominal)
             if self._last_tick_ns is not None:
                 inp = inp._replace(period=(now - self._last_tick_ns) * 1e-9)
@@ -218,13 +350,20 @@ class ControllerNode(Node):
         out = self.ctl.step(inp)
         if self._mixed:  # stepped all the same: the timing guard keeps its averages
             out = self.ctl.hold(STATUS_INVALID, self._mixed)
-        self._tick_publish(tick.stamp, out)
+        self._tick_publish(tick.stamp, out, w)
 
-    def _tick_publish(self, stamp_ns: int, out: ControlOutput) -> None:
+    def _world(self, stamp: int, now: int, js: Any,
+               arrived: dict[str, float] | None) -> tuple[WorldAt, ControlInputs]:
+        """The world at the tick and the core's inputs, with every input's age."""
+        return tick_inputs(self.world, self.geometry, stamp, now, js, self._finger_msg,
+                           self._contact_msg, arrived)
+
+    def _tick_publish(self, stamp_ns: int, out: ControlOutput, w: WorldAt) -> None:
         hdr = header(stamp_ns, 'base')
         torque = np.array(out.torque, dtype=float)
         tau = M.JointState(header=hdr, name=JOINT_NAMES, position=_EMPTY, velocity=_EMPTY,
                            effort=torque)
+        fe, cf, cr = w
         st = M.ControllerState(
             header=hdr, seq=self.seq, mode=out.mode, status=out.status,
             status_reason=out.reason, beta=float(out.beta), switch_gain=float(out.switch_gain),
@@ -240,7 +379,14 @@ class ControllerNode(Node):
             finger_radius_status=out.radius_status, port_power=float(out.port_power),
             port_energy=float(out.port_energy), passivity=int(out.passivity),
             passivity_damping=float(out.passivity_damping),
-            passivity_reason=out.passivity_reason)
+            passivity_reason=out.passivity_reason,
+            d_finger_center=float(cf.d_center), d_ring_center=float(cr.d_center),
+            normal=vec(cf.nx, cf.ny), normal_ring=vec(cr.nx, cr.ny),
+            closest_point=point(cf.cx, cf.cy), closest_point_ring=point(cr.cx, cr.cy),
+            object_id=cf.object_id, object_id_ring=cr.object_id,
+            finger_velocity=vec(fe.vx, fe.vy),
+            measurement_age=float(fe.age) if fe.valid else math.inf,
+            ring_radius=float(self.ctl.params.ring_radius))
         self.pub_tau.publish(tau)
         self.pub_state.publish(st)
         self.ticks.sent(stamp_ns, (self.pub_tau, tau), (self.pub_state, st))
@@ -264,13 +410,16 @@ def _older(stamp_age: float, arrival_age: float | None) -> float:
     return max(stamp_age, arrival_age)
 
 
-def inputs(now: int, js: Any, fs: Any, cs: Any,
-           arrived: dict[str, float] | None = None) -> ControlInputs:
+def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any, fs: Any,
+                cs: Any, arrived: dict[str, float] | None = None
+                ) -> tuple[WorldAt, ControlInputs]:
     """
-    The core's inputs from one tick's messages (missing ones, None, are infinitely old).
+    The world at tick ``stamp`` (ns) and the core's inputs, from one tick's messages.
 
-    :param js: sensor_msgs/JointState, ``fs`` ethd_msgs/FingerState, ``cs``
-        ethd_msgs/ContactState (rosbags or rclpy objects).
+    :param world: the finger state and model in use (``fs`` and ``cs`` are their messages,
+        None when none came yet: infinitely old).
+    :param now: ns, the clock the ages are taken at (lockstep: the stamp).
+    :param js: sensor_msgs/JointState of the tick (None: missing).
     :param arrived: s since each message arrived (wall clock), by tick input name
         (:data:`~ethd_ros.ticks.TRIGGER`, 'finger', 'contact'); None: stamps only (lockstep).
     """
@@ -281,36 +430,46 @@ def inputs(now: int, js: Any, fs: Any, cs: Any,
         if js is not None and len(js.position) >= 2 else nan2
     dq = (float(js.velocity[0]), float(js.velocity[1])) \
         if js is not None and len(js.velocity) >= 2 else nan2
-    if fs is not None:
-        finger = (fs.position_base.x, fs.position_base.y)
-        finger_vel = (fs.velocity.x, fs.velocity.y)
-        finger_rel = (fs.position_ring.x, fs.position_ring.y)
-        # (getattr: a FingerState of before fit_residual, e.g. an older bag, gives none)
-        radius = (float(getattr(fs, 'radius', math.nan)), int(getattr(fs, 'sensors_used', 0)),
-                  float(getattr(fs, 'fit_residual', math.nan)))
-        m_age = fs.measurement_age if fs.valid else math.inf
-        if m_age >= -AGE_EPSILON:  # negative or NaN: passed on as is, the core refuses it
-            # it has aged since the estimate; a (tolerated) skew does not make it negative
-            m_age += max(_older(_age(now, to_ns(fs.header.stamp)), arr('finger')), 0.0)
+    if all(map(math.isfinite, q)):
+        ring, j = fk_jacobian(geometry, *q)
+        ring_vel = (j[0] * dq[0] + j[1] * dq[1], j[2] * dq[0] + j[3] * dq[1])
     else:
-        finger, finger_vel, finger_rel, m_age = nan2, nan2, nan2, math.inf
-        radius = (math.nan, 0, math.nan)
-    if cs is not None:
-        d_fc, d_rc = cs.d_finger_center, cs.d_ring_center
-        n_f, n_r = (cs.normal.x, cs.normal.y), (cs.normal_ring.x, cs.normal_ring.y)
+        ring, ring_vel = nan2, nan2
+    w = world.at(stamp * 1e-9, ring, ring_vel)
+    fe = w.finger
+    finger_age = _older(_age(now, to_ns(fs.header.stamp) if fs is not None else None),
+                        arr('finger'))
+    if fs is not None and fe.valid:
+        m_age = float(fs.measurement_age)
+        if m_age >= -AGE_EPSILON:  # it has aged since the state; a skew does not make it < 0
+            m_age += max(finger_age, 0.0)
     else:
-        d_fc = d_rc = math.nan
-        n_f = n_r = (0.0, 0.0)
-    return ControlInputs(
-        q, dq, finger, finger_vel, d_fc, n_f, d_rc, n_r,
+        m_age = math.inf
+    return w, control_inputs(
+        q, dq, w,
         joint_age=_older(_age(now, to_ns(js.header.stamp) if js is not None else None),
                          arr(TRIGGER)),
-        finger_age=_older(_age(now, to_ns(fs.header.stamp) if fs is not None else None),
-                          arr('finger')),
+        finger_age=finger_age,
         contact_age=_older(_age(now, to_ns(cs.header.stamp) if cs is not None else None),
                            arr('contact')),
-        measurement_age=m_age, finger_rel=finger_rel, finger_radius=radius[0],
-        finger_sensors=radius[1], finger_residual=radius[2])
+        measurement_age=m_age)
+
+
+def inputs(now: int, js: Any, fs: Any, cs: Any,
+           arrived: dict[str, float] | None = None) -> ControlInputs:
+    """
+    The core's inputs from one tick's messages, the finger state and model taken from them.
+
+    :param js: sensor_msgs/JointState (the tick's stamp), ``fs`` ethd_msgs/FingerState, ``cs``
+        ethd_msgs/ContactState (rosbags or rclpy objects; None: missing).
+    """
+    world = LocalWorld()
+    if fs is not None:
+        world.finger = snapshot(fs)
+    if cs is not None:
+        world.model = local_model(cs)
+    stamp = to_ns(js.header.stamp) if js is not None else now
+    return tick_inputs(world, DeviceParams().geometry, stamp, now, js, fs, cs, arrived)[1]
 
 
 def main(args: list[str] | None = None) -> None:

@@ -10,6 +10,7 @@ import pytest
 from ethd_controller.controller import STATUS_INVALID, STATUS_OK, STATUS_STALE, Controller
 from ethd_controller.controller_node import PARAMS, inputs
 from ethd_device.device import RING_RADIUS, WORKSPACE_CENTRE, DeviceParams
+from ethd_device.errors import ConfigError
 from ethd_device.five_bar import ik
 from ethd_ros.ticks import TRIGGER
 
@@ -28,9 +29,15 @@ def _msgs(stamp_ns: int, measurement_age: float = 0.001) -> tuple:
     fs = SimpleNamespace(header=_hdr(stamp_ns), valid=True, measurement_age=measurement_age,
                          position_base=v2(x=0.001, y=WORKSPACE_CENTRE[1]),
                          position_ring=v2(x=0.001, y=0.0),
-                         velocity=v2(x=0.0, y=0.0))
-    cs = SimpleNamespace(header=_hdr(stamp_ns), d_finger_center=0.02, d_ring_center=0.02,
-                         normal=v2(x=1.0, y=0.0), normal_ring=v2(x=1.0, y=0.0))
+                         velocity=v2(x=0.0, y=0.0), frame=0, velocity_ring=v2(x=0.0, y=0.0),
+                         radius=math.nan, sensors_used=16, fit_residual=math.nan,
+                         ring_position=v2(x=0.0, y=WORKSPACE_CENTRE[1]))
+    # a wall 20 mm to the right of the workspace centre, facing -x
+    wall = SimpleNamespace(id='wall', type='half_plane',
+                           values=[0.02, WORKSPACE_CENTRE[1], -1.0, 0.0])
+    cs = SimpleNamespace(header=_hdr(stamp_ns), objects=[wall], blend_radius=0.0, reach=0.06,
+                         scene_version=0, ramp_scale=1.0, ramp_rate=0.0, finger_radius=0.0075,
+                         ring_radius=RING_RADIUS)
     return js, fs, cs
 
 
@@ -90,3 +97,19 @@ def test_ring_radius_range_around_the_rings():
     assert spec.lo <= RING_RADIUS <= spec.hi
     assert spec.check(0.1) is not None and spec.check(0.001) is not None
     assert not math.isinf(spec.hi)
+
+
+def test_the_local_model_gives_the_distances():
+    inp = inputs(NOW, *_msgs(NOW))
+    assert inp.d_finger_center == pytest.approx(0.02 - 0.001)   # the finger at x = 1 mm
+    assert inp.n_finger == (1.0, 0.0)                           # into the wall
+
+
+def test_a_malformed_model_is_refused():
+    js, fs, cs = _msgs(NOW)
+    cs.objects = [SimpleNamespace(id='x', type='no_such_shape', values=[1.0])]
+    with pytest.raises(ConfigError, match='unknown shape type'):
+        inputs(NOW, js, fs, cs)
+    cs.objects = [SimpleNamespace(id='x', type='disc', values=[0.0, float('nan'), 0.01])]
+    with pytest.raises(ConfigError, match='finite'):
+        inputs(NOW, js, fs, cs)

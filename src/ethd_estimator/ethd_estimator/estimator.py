@@ -2,8 +2,11 @@
 The finger estimator: raw proximity counts -> finger centre (ring and base frames) at 1 kHz.
 
 Pipeline per scan: counts -> finger centre in the ring frame -> base frame by adding the ring
-centre X_r/0 (forward kinematics of the joint angles at the scan) -> Kalman update. Per control
-tick: Kalman predict and report.
+centre X_r/0 (forward kinematics of the joint angles at the scan) -> Kalman predict to the
+scan's step and update -> a :class:`FingerSnapshot`, the state the estimator node publishes
+(300 Hz). Per control tick: :func:`finger_at` extrapolates the last snapshot to the tick
+(:func:`~ethd_estimator.kalman.extrapolate`), in the controller (1 kHz) and in the headless
+runner alike.
 
 Centre methods (``method``, and for the circle fit ``circle_model``):
 
@@ -44,7 +47,7 @@ from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_COUNT
 from ethd_device.ring_sensors import COUNT_MAX, CountModel
 from ethd_estimator.centre import CentreEstimate, circle_fit, contour_points, polygon_centre
 from ethd_estimator.disc_fit import DiscFitSettings, DiscFitter
-from ethd_estimator.kalman import FingerKalman
+from ethd_estimator.kalman import FingerKalman, extrapolate
 from ethd_estimator.sensor_model import ReadingModel, RingGeometry, RingOptics
 
 METHODS = ('polygon', 'circle_fit')
@@ -113,8 +116,63 @@ class FingerEstimate(NamedTuple):
     residual: float = math.nan  # m, RMS residual of the last scan's circle fit (NaN: none)
 
 
+class FingerSnapshot(NamedTuple):
+    """The Kalman state after one scan: what the estimator publishes (``ethd/finger``)."""
+
+    stamp: float       # s, time the state is valid for (the scan's delivery step)
+    valid: bool        # False: no measurement yet (the numbers below NaN)
+    frame: str         # 'base': (x, y, vx, vy) is X_f/0, V_f; 'ring': X_f/r, V_f/r
+    x: float           # m, the filter's position, its frame
+    y: float
+    vx: float          # m/s, the filter's velocity, its frame
+    vy: float
+    meas_x: float      # m, the last measurement, ring frame
+    meas_y: float
+    radius: float      # m, NaN unless circle fit
+    used: int          # sensors used by the last scan
+    residual: float    # m, RMS residual of the last scan's circle fit (NaN: none)
+    meas_time: float   # s, sampling time of the last measurement (-inf: none)
+    ring: tuple[float, float] = (math.nan, math.nan)  # m, X_r/0 at the scan (encoders)
+    covariance: tuple[float, ...] = (math.nan,) * 16   # P of the state, row-major
+
+
+def finger_at(snap: FingerSnapshot | None, now: float,
+              ring: tuple[float, float] = (math.nan, math.nan),
+              ring_vel: tuple[float, float] = (math.nan, math.nan)) -> FingerEstimate:
+    """
+    The finger estimate at control time ``now`` from the last snapshot (the one function).
+
+    The position is the snapshot's extrapolated by its velocity over ``now - stamp``; in frame
+    'ring' the ring's pose and velocity at ``now`` (encoders) are added: X_f/0 = X_r/0(now) +
+    X_f/r(extrapolated), V_f = V_r(now) + V_f/r.
+
+    :param snap: the latest snapshot (None: none yet, an invalid estimate).
+    :param ring: X_r/0 at ``now``, m (frame 'ring' only).
+    :param ring_vel: V_r at ``now``, m/s (frame 'ring' only).
+    """
+    if snap is None or not snap.valid:
+        nan = math.nan
+        return FingerEstimate(False, nan, nan, nan, nan, nan, nan,
+                              snap.radius if snap is not None else nan,
+                              math.inf, snap.used if snap is not None else 0,
+                              snap.residual if snap is not None else nan)
+    x, y = extrapolate(snap.x, snap.y, snap.vx, snap.vy, now - snap.stamp)
+    age = now - snap.meas_time
+    if snap.frame == 'ring':
+        (rx, ry), (rvx, rvy) = ring, ring_vel
+        return FingerEstimate(True, x, y, rx + x, ry + y, rvx + snap.vx, rvy + snap.vy,
+                              snap.radius, age, snap.used, snap.residual)
+    return FingerEstimate(True, snap.meas_x, snap.meas_y, x, y, snap.vx, snap.vy, snap.radius,
+                          age, snap.used, snap.residual)
+
+
 class FingerEstimator:
-    """Stateful estimator; feed scans with :meth:`add_scan`, query with :meth:`tick`."""
+    """
+    Stateful estimator: :meth:`update` per scan gives the snapshot to publish.
+
+    :meth:`tick` is the same per control tick (a scan or none), with the snapshot extrapolated
+    to the tick (:func:`finger_at`), for callers that run the whole loop in one place.
+    """
 
     def __init__(self, config: EstimatorConfig | None = None) -> None:
         """Create the estimator."""
@@ -128,6 +186,8 @@ class FingerEstimator:
         self._reading = ReadingModel(c.calibration, c.optics)
         self._geometry: RingGeometry | None = None
         self.disc_fitter = DiscFitter(c.disc)
+        self._t: float | None = None      # s, the filter's time
+        self.snapshot: FingerSnapshot | None = None  # the last update's
 
     def distances(self, counts: np.ndarray) -> np.ndarray:
         """Calibrated distances (m): NaN for no return, saturation distance if saturated."""
@@ -191,21 +251,39 @@ class FingerEstimator:
         """
         self._ring_now, self._ring_vel = ring, ring_vel
 
+    def advance(self, t: float) -> None:
+        """Predict the filter to control time ``t`` (s): one predict per control period."""
+        if self._t is not None and self.kalman.initialised:
+            for _ in range(int(round((t - self._t) / self.config.dt))):
+                self.kalman.predict()
+        self._t = t
+
+    def update(self, t: float, scan: Scan | None,
+               ring: tuple[float, float] = (math.nan, math.nan)) -> FingerSnapshot:
+        """
+        Advance to the scan's step ``t`` (s), fuse ``scan``, and return the state.
+
+        :param scan: the scan delivered at ``t`` (None or rejected: the state predicted).
+        :param ring: X_r/0 at the scan (default: the scan's ``ring_position``).
+        """
+        self.advance(t)
+        if scan is not None:
+            self.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp)
+            ring = scan.ring_position
+        x, y, vx, vy = self.kalman.state()
+        last = self._last
+        self.snapshot = FingerSnapshot(
+            t, self.kalman.initialised, self.config.frame, x, y, vx, vy, last.x, last.y,
+            last.radius, last.used, last.residual, self.kalman.last_measurement_time,
+            (float(ring[0]), float(ring[1])), self.kalman.covariance())
+        return self.snapshot
+
     def tick(self, now: float, scan: Scan | None = None) -> FingerEstimate:
         """
-        Advance the filter one period, fuse ``scan`` if one arrived, report the estimate.
+        One control tick: fuse ``scan`` if one was delivered, report the estimate at ``now``.
 
         :param now: control time of this tick, s.
         """
-        self.kalman.predict()
         if scan is not None:
-            self.add_scan(scan.counts, scan.angles, scan.ring_position, scan.stamp)
-        x, y, vx, vy = self.kalman.state()
-        last = self._last
-        if self.config.frame == 'ring':
-            (rx, ry), (rvx, rvy) = self._ring_now, self._ring_vel
-            return FingerEstimate(self.kalman.initialised, x, y, rx + x, ry + y, rvx + vx,
-                                  rvy + vy, last.radius, self.kalman.age(now), last.used,
-                                  last.residual)
-        return FingerEstimate(self.kalman.initialised, last.x, last.y, x, y, vx, vy,
-                              last.radius, self.kalman.age(now), last.used, last.residual)
+            self.update(now, scan)
+        return finger_at(self.snapshot, now, self._ring_now, self._ring_vel)

@@ -1,40 +1,43 @@
 """
-The /ethd_estimator node: proximity scans (300 Hz) -> finger estimate at the 1 kHz control rate.
+The /ethd_estimator node: proximity scans (300 Hz) -> the finger's Kalman state, per scan.
 
-Subscribes ``ethd/proximity`` and ``joint_states`` (the ring pose at each scan, by forward
-kinematics of the encoder angles). Publishes ``ethd/finger`` once per step of the sim's
-``joint_states``, stamped like it: the Kalman prediction to that step, with every scan that
-arrived since the last step fused in order (relative names: ``/ethd/...`` in the root
-namespace).
+Subscribes ``ethd/proximity`` and ``joint_states`` (kept, not ticked on: the ring pose at each
+scan's sampling, by forward kinematics of the encoder angles). Publishes ``ethd/finger`` once
+per scan (300 Hz), stamped with the scan's delivery step (its sampling + ``sensor_latency``):
+the Kalman state predicted to that step and updated with the scan, with its covariance, the
+last measurement and the ring pose at the scan. The controller extrapolates it to each 1 kHz
+tick (:func:`ethd_estimator.estimator.finger_at`): only the sim and the controller exchange
+messages at 1 kHz (relative names: ``/ethd/...`` in the root namespace).
 
-Real time: each joint state is a tick; the scans are fused as they came. Lockstep: tick k runs
-when ``joint_states`` of step k and, when a scan is due at k - L (the ring driver's schedule,
-L = ``sensor_latency`` in steps), that scan have come (:mod:`ethd_ros.ticks`). A scan is fused
-with the ring pose of the joint state at its sampling stamp. With ``frame`` ``ring`` the
-estimate is made in the ring frame and placed with each tick's joint state (ring pose, and
-velocity J q-dot of the drive's velocities).
+Real time: a scan is fused as it comes, with the ring pose of the newest joint state at or
+before its sampling. Lockstep: a scan waits for the joint state of its sampling step (at most
+``lockstep_timeout`` s of wall time; then the newest before it is used), so that the state is
+the headless runner's exactly (:mod:`ethd_device.step_inputs`).
 """
 
 from __future__ import annotations
 
 from collections import deque
 import math
+import time
 from typing import Any
 
 import numpy as np
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
 
-from ethd_device.device import CONTROL_RATE, SENSOR_RATE, DeviceParams
+from ethd_device.device import CONTROL_RATE, DeviceParams
 from ethd_device.errors import ConfigError
-from ethd_device.five_bar import fk_jacobian, ring_position
-from ethd_device.ring_sensors import latency_ticks, scan_due
+from ethd_device.five_bar import ring_position
+from ethd_device.ring_sensors import latency_ticks
 from ethd_estimator.estimator import (
     CIRCLE_MODELS,
     FRAMES,
     EstimatorConfig,
-    FingerEstimate,
     FingerEstimator,
+    FingerSnapshot,
     Scan,
+    finger_at,
 )
 from ethd_msgs.msg import FingerState, ProximityScan
 from ethd_ros.node_main import run_node
@@ -43,11 +46,11 @@ from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import to_ns
 from ethd_ros.throttle import Throttled
-from ethd_ros.tick_gate import Tick
-from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
+from ethd_ros.ticks import TRIGGER_TOPIC, timing_params
 from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 
 METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.METHOD_CIRCLE_FIT}
+FRAME_IDS = {'base': FingerState.FRAME_BASE, 'ring': FingerState.FRAME_RING}
 D = EstimatorConfig()
 
 PARAMS = [
@@ -66,10 +69,8 @@ PARAMS = [
           read_only=True),
     Param('ring_radius', D.ring_radius, 'm, radius of the sensor circle', lo=0.001, hi=0.1,
           read_only=True),
-    Param('rate', float(CONTROL_RATE), 'Hz, estimate rate (the control rate)', lo=1.0,
-          hi=100000.0, read_only=True),
-    Param('sensor_rate', float(SENSOR_RATE), 'Hz, scan rate of the ring driver (lockstep '
-          'schedule)', lo=1.0, hi=5000.0, read_only=True),
+    Param('rate', float(CONTROL_RATE), "Hz, the control rate (the Kalman filter's period, "
+          "the sim's steps)", lo=1.0, hi=100000.0, read_only=True),
     Param('sensor_count', D.sensor_count, "sensors on the ring (the ring driver's): a scan of "
           'another size is rejected', lo=3, hi=64, read_only=True),
     Param('frame', D.frame, 'Kalman frame: base: X_f/0 = X_r/0(scan) + X_f/r(scan) is '
@@ -78,7 +79,7 @@ PARAMS = [
           read_only=True),
     Param('sensor_latency', 0.0, "s from a scan's sampling to its delivery (lockstep "
           "schedule: the ring driver's latency)", lo=0.0, hi=0.1, read_only=True),
-    *timing_params('its scan'),
+    *timing_params('its joint state'),
 ]
 
 
@@ -113,27 +114,21 @@ class EstimatorNode(Node):
         self.seq = 0
         self.bad_scans = 0
         self._warn_scan = Throttled(self.get_logger().warning, 1.0)
-        self._scans: deque[Any] = deque(maxlen=50)   # real time: scans since the last tick
-        self._joints: deque[tuple[int, tuple[float, float]]] = deque(maxlen=200)
+        self._joints: deque[tuple[int, tuple[float, float]]] = deque(maxlen=500)
+        self._waiting: deque[tuple[Any, float]] = deque()  # lockstep: scans without their joints
         rate = p['rate']
-        self._lag = latency_ticks(p['sensor_latency'], rate)
+        self._lag_ns = int(round(latency_ticks(p['sensor_latency'], rate) * 1e9 / rate))
+        self._last_stamp = -1
+        qos = stream_qos(self.lockstep)
+        subscribe(self, JointState, TRIGGER_TOPIC, self._on_joints, qos)
+        subscribe(self, ProximityScan, 'ethd/proximity', self._on_scan, qos)
         if self.lockstep:
-            self.ticks = TickInputs(self, p, self._on_tick,
-                                    {'scan': (ProximityScan, 'ethd/proximity')}, self._required,
-                                    {'scan': int(round(self._lag * 1e9 / rate))})
-        else:
-            self.ticks = TickInputs(self, p, self._on_tick)
-            subscribe(self, ProximityScan, 'ethd/proximity', self._on_scan, stream_qos(False))
+            self.create_timer(0.05, self._flush_waiting)
         self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
 
     def _apply(self, values: dict, changed: set[str]) -> None:
         # method and min_sensors: the Kalman state is kept, the next scan uses the new config
         self.est.config = _config(values)
-
-    def _required(self, stamp: int) -> frozenset[str]:
-        k = int(round(stamp * self.params['rate'] / 1e9)) - self._lag
-        due = k >= 0 and scan_due(k, self.params['rate'], self.params['sensor_rate'])
-        return frozenset({'scan'}) if due else frozenset()
 
     # --- inputs -------------------------------------------------------------------------------
     def _valid_scan(self, msg: Any) -> bool:
@@ -146,14 +141,36 @@ class EstimatorNode(Node):
                 f'{len(msg.angles)} angles (need >= 3, equal, finite)')
         return ok
 
-    def _on_scan(self, msg: Any) -> None:
-        if self._valid_scan(msg):
-            self._scans.append(msg)
+    def _on_joints(self, msg: Any) -> None:
+        q = valid_joints(msg)
+        if q is None:
+            return
+        stamp = to_ns(msg.header.stamp)
+        if self._joints and stamp <= self._joints[-1][0]:
+            return  # a re-sent or older step
+        self._joints.append((stamp, q))
+        while self._waiting and self._joints_at(to_ns(self._waiting[0][0].header.stamp)):
+            self._fuse(self._waiting.popleft()[0])
 
-    # --- ticks --------------------------------------------------------------------------------
-    def _scan(self, msg: Any, ring: tuple[float, float]) -> Scan:
-        return Scan(np.asarray(msg.counts, dtype=np.uint16), np.asarray(msg.angles), ring,
-                    to_ns(msg.header.stamp) * 1e-9)
+    def _on_scan(self, msg: Any) -> None:
+        if not self._valid_scan(msg):
+            return
+        if self.lockstep and (self._waiting or not self._joints_at(to_ns(msg.header.stamp))):
+            self._waiting.append((msg, time.monotonic()))
+            return
+        self._fuse(msg)
+
+    def _flush_waiting(self) -> None:
+        """Lockstep: a scan whose joint state never came is fused after the timeout."""
+        timeout = self.params['lockstep_timeout']
+        while self._waiting and time.monotonic() - self._waiting[0][1] >= timeout:
+            msg = self._waiting.popleft()[0]
+            self._warn_scan(f'no joint state at the sampling of scan seq {msg.seq}: fused with '
+                            'the newest before it')
+            self._fuse(msg)
+
+    def _joints_at(self, stamp: int) -> bool:
+        return bool(self._joints) and self._joints[-1][0] >= stamp
 
     def _ring_at_stamp(self, stamp: int) -> tuple[float, float]:
         """Ring pose from the newest joint state at or before ``stamp`` (else the oldest)."""
@@ -164,56 +181,35 @@ class EstimatorNode(Node):
                 break
         return ring_position(self.geometry, best) if best is not None else (math.nan, math.nan)
 
-    def _on_tick(self, tick: Tick) -> None:
-        js = tick.inputs.get(TRIGGER)
-        q = valid_joints(js) if js is not None else None
-        if q is not None:
-            self._joints.append((tick.stamp, q))
-        self._set_ring(js, q)
-        if self.lockstep:
-            msg = tick.inputs.get('scan')
-            if msg is None or not self._valid_scan(msg):
-                scan = None
-            elif self._lag:
-                scan = self._scan(msg, self._ring_at_stamp(to_ns(msg.header.stamp)))
-            else:
-                scan = self._scan(msg, ring_position(
-                    self.geometry, js.position if js is not None else ()))
-        else:
-            scans = list(self._scans)
-            self._scans.clear()
-            for msg in scans[:-1]:
-                s = self._scan(msg, self._ring_at_stamp(to_ns(msg.header.stamp)))
-                self.est.add_scan(s.counts, s.angles, s.ring_position, s.stamp)
-            last = scans[-1] if scans else None
-            scan = (self._scan(last, self._ring_at_stamp(to_ns(last.header.stamp)))
-                    if last is not None else None)
-        self._publish(tick.stamp, self.est.tick(tick.stamp * 1e-9, scan))
+    # --- the state, per scan ------------------------------------------------------------------
+    def _fuse(self, msg: Any) -> None:
+        sampled = to_ns(msg.header.stamp)
+        stamp = sampled + self._lag_ns
+        if stamp <= self._last_stamp:
+            return  # a re-sent or out-of-order scan: fused already
+        self._last_stamp = stamp
+        ring = self._ring_at_stamp(sampled)
+        scan = Scan(np.asarray(msg.counts, dtype=np.uint16), np.asarray(msg.angles), ring,
+                    sampled * 1e-9)
+        self._publish(stamp, self.est.update(stamp * 1e-9, scan))
 
-    def _set_ring(self, js: Any, q: tuple[float, float] | None) -> None:
-        """Frame 'ring': the ring's pose and velocity at this tick, from its joint state."""
-        if self.est.config.frame != 'ring':
-            return
-        nan2 = (math.nan, math.nan)
-        if q is None:
-            self.est.set_ring(nan2, nan2)
-            return
-        dq = tuple(js.velocity[:2])
-        ring, j = fk_jacobian(self.geometry, *q)
-        vel = (j[0] * dq[0] + j[1] * dq[1], j[2] * dq[0] + j[3] * dq[1]) if len(dq) == 2 \
-            else nan2
-        self.est.set_ring(ring, vel)
-
-    def _publish(self, stamp: int, fe: FingerEstimate) -> None:
-        msg = M.FingerState(header=header(stamp, 'base'), seq=self.seq, valid=bool(fe.valid),
-                            position_ring=point(fe.ring_x, fe.ring_y),
-                            position_base=point(fe.x, fe.y), velocity=vec(fe.vx, fe.vy),
-                            radius=float(fe.radius),
-                            measurement_age=float(fe.age) if fe.valid else math.inf,
-                            method=METHOD_IDS[self.est.config.method],
-                            sensors_used=int(fe.used), fit_residual=float(fe.residual))
+    def _publish(self, stamp: int, snap: FingerSnapshot) -> None:
+        fe = finger_at(snap, snap.stamp, snap.ring, (math.nan, math.nan))
+        ring = snap.frame == 'ring'
+        nan = math.nan
+        msg = M.FingerState(
+            header=header(stamp, 'base'), seq=self.seq, valid=bool(snap.valid),
+            position_ring=point(snap.x, snap.y) if ring else point(snap.meas_x, snap.meas_y),
+            position_base=point(fe.x, fe.y),
+            velocity=vec(nan, nan) if ring else vec(snap.vx, snap.vy),
+            radius=float(snap.radius),
+            measurement_age=float(fe.age) if snap.valid else math.inf,
+            method=METHOD_IDS[self.est.config.method], sensors_used=int(snap.used),
+            fit_residual=float(snap.residual), frame=FRAME_IDS[snap.frame],
+            velocity_ring=vec(snap.vx, snap.vy) if ring else vec(nan, nan),
+            covariance=np.asarray(snap.covariance, dtype=float),
+            ring_position=point(*snap.ring))
         self.pub.publish(msg)
-        self.ticks.sent(stamp, (self.pub, msg))
         self.seq += 1
 
 

@@ -6,6 +6,10 @@ A constant-velocity model per axis (state x, y, vx, vy in the base frame, or the
 acceleration (filterpy's discrete white-noise Q). ``predict`` runs every control tick;
 ``update`` runs when a new proximity measurement arrives. The filter reports the age of the
 last measurement it used.
+
+Between two measurements the state is extrapolated by :func:`extrapolate` (constant velocity),
+in the loop that needs it: the controller at 1 kHz takes the state the estimator publishes per
+scan and extrapolates it to each tick, and the headless runner calls the same function.
 """
 
 from __future__ import annotations
@@ -16,6 +20,16 @@ from filterpy.common import Q_discrete_white_noise
 from filterpy.kalman import KalmanFilter
 import numpy as np
 from scipy.linalg import block_diag
+
+
+def extrapolate(x: float, y: float, vx: float, vy: float, dt: float) -> tuple[float, float]:
+    """
+    The constant-velocity model's position ``dt`` s after the state (x, y, vx, vy).
+
+    :param dt: s from the state's time to the time wanted (>= 0 in use).
+    :return: (x, y), m.
+    """
+    return x + vx * dt, y + vy * dt
 
 
 class FingerKalman:
@@ -79,6 +93,12 @@ class FingerKalman:
             return (math.nan,) * 4
         s = self._kf.x
         return (float(s[0]), float(s[1]), float(s[2]), float(s[3]))
+
+    def covariance(self) -> tuple[float, ...]:
+        """P of (x, y, vx, vy), row-major (16 values); NaN before the first measurement."""
+        if not self.initialised:
+            return (math.nan,) * 16
+        return tuple(float(v) for v in self._kf.P.ravel())
 
     def age(self, now: float) -> float:
         """Age of the last measurement at time ``now``, s (inf if none)."""

@@ -36,3 +36,16 @@ uint8 PASSIVITY_ACTIVE=2            # episode energy < 0: the port returned more
 uint8 PASSIVITY_INVALID=3           # power or energy NaN/inf or overflowed: observer reset, no damping
 float64 passivity_damping           # N.s/m, damping added by the passivity controller this tick (0: none)
 string passivity_reason             # why the verdict is invalid ("" otherwise)
+# what the law saw of the scene and the finger at this tick (the local model and the
+# extrapolated finger estimate)
+float64 d_finger_center             # m, signed distance of the finger centre to the scene; NaN: no object
+float64 d_ring_center               # m, signed distance of the ring centre to the scene; NaN: no object
+geometry_msgs/Vector3 normal        # unit, base frame, into the object, for the finger; zero: no object
+geometry_msgs/Vector3 normal_ring   # unit, base frame, into the object, for the ring; zero: no object
+geometry_msgs/Point closest_point   # m, base frame, closest object point to the finger centre; NaN: none
+geometry_msgs/Point closest_point_ring  # m, base frame, closest object point to the ring centre; NaN: none
+string object_id                    # nearest object to the finger ("" when none)
+string object_id_ring               # nearest object to the ring ("" when none)
+geometry_msgs/Vector3 finger_velocity   # m/s, base frame, V_f as extrapolated to this tick
+float64 measurement_age             # s, age of the last proximity measurement at this tick; inf: none
+float64 ring_radius                 # m, R_r the laws use

@@ -2,12 +2,15 @@
 The headless runner: the graph's cores composed in one loop, in the graph's order.
 
 Per control tick k (t = k dt): the ring driver samples the 16 sensors when a 300 Hz scan is
-due (and delivers it ``sensors.latency`` later, rounded to ticks); the estimator predicts and
-fuses the scans delivered at k; the virtual environment computes the distances
-of the estimated finger's centre and of the ring's centre (forward kinematics of the encoder
-angles); the controller computes the torques; the sim integrates one period with them.
-Everything each node would publish is logged, tick by tick, in a :class:`RunLog`: the nodes'
-message fields go through the one schema (:mod:`ethd_bag.schema`) into per-tick columns.
+due (and delivers it ``sensors.latency`` later, rounded to ticks); when a scan is delivered at
+k the estimator fuses it into the Kalman state of step k (``ethd/finger``) and the virtual
+environment makes its local model of the scene around that state (``ethd/contact``, used from
+step k + 1); the controller extrapolates the newest finger state to k, evaluates the newest
+model there (:mod:`ethd_controller.local_world`, which state and model:
+:mod:`ethd_device.step_inputs`) and computes the torques; the sim integrates one period with
+them. Everything each node would publish is logged in a :class:`RunLog`: the 1 kHz topics tick
+by tick, the finger states and contacts as streams of their own, through the one schema
+(:mod:`ethd_bag.schema`).
 """
 
 from __future__ import annotations
@@ -19,14 +22,25 @@ from typing import Any
 
 import numpy as np
 
-from ethd_bag.schema import TickColumns, tick_columns, tick_labels
-from ethd_controller.controller import ControlInputs, Controller, ControlOutput
+from ethd_bag.schema import (
+    CONTACT,
+    FINGER,
+    Stream,
+    StreamColumns,
+    TickColumns,
+    tick_columns,
+    tick_labels,
+)
+from ethd_controller.controller import Controller, ControlOutput
+from ethd_controller.local_world import LocalWorld, control_inputs, world_fields
 from ethd_device.device import DeviceParams
 from ethd_device.five_bar import fk_jacobian
 from ethd_device.ring_sensors import RingSensors, latency_ticks, scan_due
-from ethd_estimator.estimator import FingerEstimate, FingerEstimator, Scan
+from ethd_device.step_inputs import MODEL_DELAY_STEPS
+from ethd_estimator.estimator import FingerEstimator, FingerSnapshot, Scan, finger_at
 from ethd_sim.physics import Physics
 from ethd_sim.scenario import Scenario
+from ethd_virtual_env.local_model import DEFAULT_REACH, LocalModel, build_model
 from ethd_virtual_env.scene import Contact
 
 #: Columns and labels logged per control tick (see ethd_bag.schema).
@@ -41,18 +55,25 @@ class RunLog:
     scenario: Scenario
     ticks: dict[str, np.ndarray]           # TICK_COLUMNS
     labels: dict[str, list[str]]           # TICK_LABELS
+    streams: dict[str, Stream]             # ethd/finger, ethd/contact: a row per message
     scan_t: np.ndarray                     # s
     scan_counts: np.ndarray                # one row of raw counts per scan
     angles: np.ndarray                     # rad, the sensors' angles
     ring_radius: float                     # m, the sensors' circle
 
 
-def finger_fields(fe: FingerEstimate, method: str) -> dict[str, Any]:
-    """What the estimator node publishes for the estimate ``fe`` (FingerState's fields)."""
-    return {'valid': fe.valid, 'position_ring': (fe.ring_x, fe.ring_y),
-            'position_base': (fe.x, fe.y), 'velocity': (fe.vx, fe.vy), 'radius': fe.radius,
-            'measurement_age': fe.age if fe.valid else math.inf, 'method': method,
-            'sensors_used': fe.used, 'fit_residual': fe.residual}
+def finger_fields(snap: FingerSnapshot, method: str) -> dict[str, Any]:
+    """What the estimator node publishes for the snapshot ``snap`` (FingerState's fields)."""
+    fe = finger_at(snap, snap.stamp, snap.ring, (math.nan, math.nan))
+    ring = snap.frame == 'ring'
+    nan = math.nan
+    return {'valid': snap.valid, 'position_ring': (snap.x, snap.y) if ring else
+            (snap.meas_x, snap.meas_y), 'position_base': (fe.x, fe.y),
+            'velocity': (nan, nan) if ring else (snap.vx, snap.vy), 'radius': snap.radius,
+            'measurement_age': fe.age if snap.valid else math.inf, 'method': method,
+            'sensors_used': snap.used, 'fit_residual': snap.residual,
+            'frame': snap.frame, 'velocity_ring': (snap.vx, snap.vy) if ring else (nan, nan),
+            'covariance': snap.covariance, 'ring_position': snap.ring}
 
 
 def controller_fields(co: ControlOutput) -> dict[str, Any]:
@@ -71,14 +92,31 @@ def controller_fields(co: ControlOutput) -> dict[str, Any]:
             'passivity_reason': co.passivity_reason}
 
 
-def contact_fields(cf: Contact, cr: Contact, finger_radius: float,
-                   ring_radius: float) -> dict[str, Any]:
-    """What the virtual environment publishes for the finger's and the ring's contacts."""
+def contact_fields(cf: Contact, cr: Contact, model: LocalModel) -> dict[str, Any]:
+    """What the virtual environment publishes for a finger state: contacts and local model."""
     return {'d_finger': cf.d, 'd_ring': cr.d, 'd_finger_center': cf.d_center,
             'd_ring_center': cr.d_center, 'normal': (cf.nx, cf.ny), 'normal_ring': (cr.nx, cr.ny),
             'closest_point': (cf.cx, cf.cy), 'closest_point_ring': (cr.cx, cr.cy),
             'object_id': cf.object_id, 'object_id_ring': cr.object_id,
-            'finger_radius': finger_radius, 'ring_radius': ring_radius}
+            'finger_radius': model.finger_radius, 'ring_radius': model.ring_radius,
+            'blend_radius': model.scene.blend_radius, 'reach': model.reach,
+            'scene_version': model.version, 'ramp_scale': model.ramp_scale,
+            'ramp_rate': model.ramp_rate}
+
+
+def model_for(scene: Any, snap: FingerSnapshot, finger_radius: float, ring_radius: float,
+              reach: float = DEFAULT_REACH) -> tuple[LocalModel, Contact, Contact]:
+    """
+    What the virtual environment makes of a finger state: its local model and the contacts.
+
+    The contacts are those of the whole scene at the state's finger and the scan's ring.
+    """
+    fe = finger_at(snap, snap.stamp, snap.ring, (0.0, 0.0))
+    finger = (fe.x, fe.y)
+    model = build_model(scene, snap.stamp, finger, snap.ring, reach,
+                        finger_radius=finger_radius, ring_radius=ring_radius)
+    return (model, scene.contact(finger[0], finger[1], finger_radius),
+            scene.contact(snap.ring[0], snap.ring[1], ring_radius))
 
 
 def run(scn: Scenario) -> RunLog:
@@ -93,6 +131,7 @@ def run(scn: Scenario) -> RunLog:
     dt = scn.physics.dt
     n = int(round(scn.duration / dt)) + 1
     log = TickColumns(n)
+    fingers, contacts = StreamColumns(FINGER), StreamColumns(CONTACT)
     scans_t: list[float] = []
     scans_c: list[np.ndarray] = []
     angles = sensors.angles
@@ -103,32 +142,35 @@ def run(scn: Scenario) -> RunLog:
     out = phys.output()
     lag = latency_ticks(scn.sensor_latency, 1.0 / dt)
     pending: deque[tuple[int, Scan]] = deque()  # scans sampled, not yet delivered
+    models: deque[tuple[int, LocalModel]] = deque()  # models made, not yet in use
+    world = LocalWorld()
+    step_ns = int(round(dt * 1e9))  # the graph's stamps: k steps of whole nanoseconds
     for k in range(n):
         t = k * dt
+        tw = (k * step_ns) * 1e-9   # the time the finger states and models carry
         q, dq = out.q_meas, out.dq_meas
         ring, jac = fk_jacobian(geom, *q)
+        ring_vel = (jac[0] * dq[0] + jac[1] * dq[1], jac[2] * dq[0] + jac[3] * dq[1])
         if scan_due(k, 1.0 / dt):
             counts = sensors.read(phys.finger_in_ring(), scn.finger.radius, rng,
                                   scn.sensor_noise_scale)
             scans_t.append(t)
             scans_c.append(counts)
-            pending.append((k + lag, Scan(counts, angles, ring, t)))
-        scan = pending.popleft()[1] if pending and pending[0][0] <= k else None
-        estimator.set_ring(ring, (jac[0] * dq[0] + jac[1] * dq[1],
-                                  jac[2] * dq[0] + jac[3] * dq[1]))
-        fe = estimator.tick(t, scan)
-        cf = scene.contact(fe.x, fe.y, fr_env)
-        cr = scene.contact(ring[0], ring[1], ring_r)
-        co = controller.step(ControlInputs(
-            q, dq, (fe.x, fe.y), (fe.vx, fe.vy), cf.d_center, (cf.nx, cf.ny),
-            cr.d_center, (cr.nx, cr.ny), 0.0, 0.0, 0.0, fe.age if fe.valid else math.inf,
-            (fe.ring_x, fe.ring_y), finger_radius=fe.radius, finger_sensors=fe.used,
-            finger_residual=fe.residual))
+            pending.append((k + lag, Scan(counts, angles, ring, tw)))
+        while models and models[0][0] <= k:
+            world.model = models.popleft()[1]
+        if pending and pending[0][0] <= k:
+            scan = pending.popleft()[1]
+            snap = world.finger = estimator.update(tw, scan)
+            fingers.add(t, finger_fields(snap, method))
+            model, cf, cr = model_for(scene, snap, fr_env, ring_r)
+            contacts.add(t, contact_fields(cf, cr, model))
+            models.append((k + MODEL_DELAY_STEPS, model))
+        w = world.at(tw, ring, ring_vel)
+        co = controller.step(control_inputs(q, dq, w, **world.ages()))
         log.add(k, t, {
             'joint_states': {'position': q, 'velocity': dq, 'effort': out.effort},
-            'ethd/finger': finger_fields(fe, method),
-            'ethd/contact': contact_fields(cf, cr, fr_env, ring_r),
-            'ethd/controller_state': controller_fields(co),
+            'ethd/controller_state': controller_fields(co) | world_fields(w, ring_r),
             'ethd/joint_torques': {'effort': co.torque},
             'ethd/finger_truth': {
                 'position': out.finger, 'velocity': out.finger_vel,
@@ -137,6 +179,8 @@ def run(scn: Scenario) -> RunLog:
                 'ring_position': out.ring, 'reference': out.reference},
         })
         out = phys.step(co.torque)
-    return RunLog(scn, log.columns, log.labels, np.array(scans_t),
+    return RunLog(scn, log.columns, log.labels,
+                  {FINGER.name: fingers.arrays(), CONTACT.name: contacts.arrays()},
+                  np.array(scans_t),
                   np.array(scans_c, dtype=np.uint16).reshape(len(scans_c), len(angles)),
                   np.asarray(angles), sensors.ring_radius)

@@ -33,7 +33,7 @@ STATE_COLUMNS = ('ring_x', 'ring_y', 'ctl_f_x', 'ctl_f_y', 'ft_x', 'ft_y', 'fe_x
                  'beta', 'switch_gain', 'status')
 STATE_LABELS = ('mode', 'status_reason')
 TRUTH_COLUMNS = ('true_x', 'true_y', 'true_radius')
-CONTACT_COLUMNS = ('c_finger_radius', 'c_ring_radius')
+CONTACT_COLUMNS = ('ve_finger_radius', 've_ring_radius')
 NAN2 = (math.nan, math.nan)
 
 
@@ -121,8 +121,8 @@ class Snapshot:
                    finger=_pair(values, 'ctl_f_x', 'ctl_f_y'),
                    truth=_pair(values, 'true_x', 'true_y'),
                    truth_radius=float(values.get('true_radius', math.nan)),
-                   finger_radius=float(values.get('c_finger_radius', math.nan)),
-                   ring_radius=float(values.get('c_ring_radius', math.nan)),
+                   finger_radius=float(values.get('ve_finger_radius', math.nan)),
+                   ring_radius=float(values.get('ve_ring_radius', math.nan)),
                    ft=_pair(values, 'ft_x', 'ft_y'), fe=_pair(values, 'fe_x', 'fe_y'),
                    beta=float(values.get('beta', math.nan)),
                    switch_gain=float(values.get('switch_gain', math.nan)),

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ethd_bag.schema import CONTACT
 from ethd_view.model import (
     CONTACT_COLUMNS,
     STATE_COLUMNS,
@@ -112,8 +113,21 @@ class BagFrames:
 
     @classmethod
     def from_recording(cls, rec: Any) -> BagFrames:
-        """From an :class:`ethd_bag.bag_read.Recording`."""
-        return cls(rec.columns, rec.labels)
+        """
+        From an :class:`ethd_bag.bag_read.Recording`.
+
+        The avatars' radii come from the ``ethd/contact`` stream (300 Hz), each tick taking
+        the newest contact at or before it.
+        """
+        cols = dict(rec.columns)
+        contact = getattr(rec, 'streams', {}).get(CONTACT.name)
+        if contact is not None and len(contact):
+            t = np.asarray(cols['t'], dtype=float)
+            i = np.searchsorted(contact.t, t + 1e-9, side='right') - 1
+            for c in CONTACT_COLUMNS:
+                held = contact.columns[c][np.maximum(i, 0)]
+                cols[c] = np.where(i >= 0, held, np.nan)
+        return cls(cols, rec.labels)
 
     @property
     def duration(self) -> float:

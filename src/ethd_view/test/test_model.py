@@ -31,7 +31,10 @@ def _state(t_ns=0, mode='smooth', status=0, beta=0.4, ring=(0.01, 0.42)):
         finger_radius_used=0.0075, finger_radius_estimate=math.nan,
         finger_radius_confidence=0.0, finger_radius_weight=0.0, finger_radius_status='',
         port_power=0.0, port_energy=0.0, passivity=0, passivity_damping=0.0,
-        passivity_reason='')
+        passivity_reason='', d_finger_center=0.02, d_ring_center=0.02,
+        normal=vec(1, 0), normal_ring=vec(1, 0), closest_point=point(0.03, 0.42),
+        closest_point_ring=point(0.03, 0.42), object_id='wall', object_id_ring='wall',
+        finger_velocity=vec(0, 0), measurement_age=0.001, ring_radius=0.012)
 
 
 def test_status_names_are_the_message_constants():

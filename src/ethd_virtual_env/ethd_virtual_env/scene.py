@@ -22,7 +22,7 @@ import math
 import os
 from pathlib import Path
 import stat
-from typing import Any, ClassVar, NamedTuple, TypeVar
+from typing import Any, ClassVar, NamedTuple, TypeVar, get_args, get_origin, get_type_hints
 
 import yaml
 
@@ -114,6 +114,51 @@ class Shape:
                 v = getattr(self, f.name)
                 out[f.name] = list(v) if isinstance(v, tuple) else v
         return out
+
+    def to_values(self) -> list[float]:
+        """
+        The shape's fields after ``id`` as one flat list of numbers (the wire form).
+
+        The default flattens every dataclass field in declaration order (a tuple field gives
+        its elements, a number itself); a shape with other kinds of fields overrides this and
+        :meth:`from_values`.
+        """
+        out: list[float] = []
+        for f in fields(self):  # type: ignore[arg-type]
+            if f.name != 'id':
+                v = getattr(self, f.name)
+                out.extend(float(e) for e in v) if isinstance(v, tuple) else \
+                    out.append(float(v))
+        return out
+
+    @classmethod
+    def from_values(cls, oid: str, values: list[float] | tuple[float, ...]) -> Shape:
+        """
+        The shape of :meth:`to_values`' numbers.
+
+        :raises ConfigError: the count of numbers does not match the shape's fields, or one
+            is not finite.
+        """
+        hints = get_type_hints(cls)
+        args: list[Any] = []
+        i = 0
+        vals = [float(v) for v in values]
+        if not all(math.isfinite(v) for v in vals):
+            raise ConfigError(f"{cls.type_name} '{oid}': values must be finite")
+        for f in fields(cls):  # type: ignore[arg-type]
+            if f.name == 'id':
+                continue
+            hint = hints[f.name]
+            n = len(get_args(hint)) if get_origin(hint) is tuple else 1
+            if i + n > len(vals):
+                break
+            args.append(tuple(vals[i:i + n]) if n > 1 or get_origin(hint) is tuple
+                        else vals[i])
+            i += n
+        if i != len(vals) or len(args) != len(fields(cls)) - 1:  # type: ignore[arg-type]
+            raise ConfigError(f"{cls.type_name} '{oid}': {len(vals)} values do not fit its "
+                              'fields')
+        return cls(oid, *args)
 
     def sdf(self, x: float, y: float) -> tuple[float, float, float]:
         """
@@ -453,6 +498,23 @@ class Scene:
                 return Contact(f - radius, f, -gx, -gy, x - f * gx, y - f * gy, best[3])
         s, gx, gy, oid = best
         return Contact(s - radius, s, -gx, -gy, x - s * gx, y - s * gy, oid)
+
+    def near(self, points: list[Vec] | tuple[Vec, ...], reach: float) -> Scene:
+        """
+        The local model: the objects whose surface is within ``reach`` of one of ``points``.
+
+        Exact where it matters: an object left out is more than ``reach`` from each point (its
+        signed distance is 1-Lipschitz), and with the corner blend on, ``reach`` is widened by
+        the blend radius, beyond which an object no longer enters the blend.
+
+        :param points: m, e.g. the finger's and the ring's centres.
+        :param reach: m.
+        :return: a scene of those objects, in scene order, with the same blend radius.
+        """
+        lim = reach + self.blend_radius
+        pts = [p for p in points if math.isfinite(p[0]) and math.isfinite(p[1])]
+        keep = [o for o in self.objects if any(o.sdf(x, y)[0] <= lim for x, y in pts)]
+        return Scene(keep, self.blend_radius)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form (as in scene files); ``blend_radius`` only when blending is on."""

@@ -1,17 +1,20 @@
 """
-The /ethd_virtual_env node: distances and normals of the finger's and the ring's avatars.
+The /ethd_virtual_env node: the scene near the finger, for the controller's 1 kHz loop.
 
-Subscribes ``ethd/finger`` (estimated finger centre), ``joint_states`` (ring centre by forward
-kinematics) and ``ethd/controller_state`` (forces, for the markers only). Publishes
-``ethd/contact`` once per step, when the finger estimate of the step's joint state has come,
-stamped like both (:mod:`ethd_ros.ticks`), and ``ethd/markers`` every 1/``marker_rate`` s of
-the steps' stamps (relative names: ``/ethd/...`` in the root namespace). The scene comes from
-``scene_file`` (a scene YAML, or a scenario YAML's ``scene`` section); setting ``scene_file``
-at run time loads the new file, and a file that does not load is refused with the reason,
-keeping the old scene. A scene file is read without blocking and bounded (a regular file of at
-most 64 KiB, at most 64 objects: a FIFO or a huge file is refused, never waited on), and a new
-scene's force ramps in over ``scene_ramp`` s of the steps' stamps: an avatar the new scene puts
-inside an object penetrates by a growing fraction of its depth, so no force jumps.
+Subscribes ``ethd/finger`` (the estimator's Kalman state, once per scan, with the ring pose at
+the scan) and ``ethd/controller_state`` (forces, for the markers only). Publishes
+``ethd/contact`` once per finger state, stamped like it, and at once on a scene change: the
+distances and normals of the finger's and the ring's avatars there, and the **local model**
+the controller evaluates at each tick (:mod:`ethd_virtual_env.local_model`): the scene's
+objects within ``reach`` of the finger and the ring, each exactly as the scene holds it, and
+the ramp of a scene change. Also ``ethd/markers`` every 1/``marker_rate`` s of the stamps
+(relative names: ``/ethd/...`` in the root namespace). The scene comes from ``scene_file``
+(a scene YAML, or a scenario YAML's ``scene`` section); setting ``scene_file`` at run time
+loads the new file, and a file that does not load is refused with the reason, keeping the old
+scene. A scene file is read without blocking and bounded (a regular file of at most 64 KiB,
+at most 64 objects: a FIFO or a huge file is refused, never waited on), and a new scene's
+force ramps in over ``scene_ramp`` s of the stamps: an avatar the new scene puts inside an
+object penetrates by a growing fraction of its depth, so no force jumps.
 """
 
 from __future__ import annotations
@@ -20,11 +23,11 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from ethd_device.device import RING_RADIUS, DeviceParams
-from ethd_device.five_bar import ring_position
+from ethd_device.device import RING_RADIUS
 from ethd_device.paths import package_data
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
@@ -32,9 +35,9 @@ from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import marker_qos, stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, to_ns
-from ethd_ros.tick_gate import Tick
-from ethd_ros.ticks import TRIGGER, TickInputs, timing_params
+from ethd_ros.ticks import timing_params
 from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
+from ethd_virtual_env.local_model import DEFAULT_REACH, REACH_RANGE, LocalModel, build_model
 from ethd_virtual_env.markers import state_markers
 from ethd_virtual_env.scene import Scene, load_scene, ramp_contact
 
@@ -55,9 +58,12 @@ PARAMS = [
           lo=0.001, hi=0.1, read_only=True),
     Param('scene_ramp', 0.2, "s, a new scene's penetrations ramp in over this (0: at once)",
           lo=0.0, hi=10.0),
+    Param('reach', DEFAULT_REACH, "m, the local model holds the objects within this of the "
+          "finger's or the ring's centre (the laws' range, 23 mm with the paper's radii, plus "
+          'the travel until the next model)', lo=REACH_RANGE[0], hi=REACH_RANGE[1]),
     Param('marker_rate', 30.0, 'Hz, RViz marker rate (0: no markers)', lo=0.0, hi=1000.0,
           read_only=True),
-    *timing_params('the finger estimate of its step'),
+    *[s for s in timing_params() if s.name == 'timing'],
 ]
 
 
@@ -74,12 +80,13 @@ class VirtualEnvNode(Node):
         self._scene_cache: dict[str, Scene] = {}
         self.params = p = NodeParams(self, PARAMS, validate=self._check, apply=self._apply)
         self.scene = self._scene_cache.pop(p['scene_file'], None) or _load(p['scene_file'])
-        self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
         qos = stream_qos(self.lockstep)
         self.pub = WirePublisher(self, ContactState, 'ethd/contact', self.lockstep)
-        self.ticks = TickInputs(self, p, self._on_tick, {'finger': (FingerState, 'ethd/finger')})
+        subscribe(self, FingerState, 'ethd/finger', self._on_finger, qos)
         self.seq = 0
+        self.version = 0
+        self._last: tuple[int, tuple[float, float], tuple[float, float]] | None = None
         self._marker_due: tuple[int, tuple[float, float], tuple[float, float]] | None = None
         if p['marker_rate'] > 0:
             self.pub_markers = self.create_publisher(MarkerArray, 'ethd/markers', marker_qos())
@@ -104,8 +111,11 @@ class VirtualEnvNode(Node):
             self.scene = self._scene_cache.pop(values['scene_file'], None) or \
                 _load(values['scene_file'])
             self._ramp_pending = self.params['scene_ramp'] > 0.0
+            self.version += 1
             self.get_logger().info(f'scene changed: {len(self.scene.objects)} object(s), force '
                                    f"ramped in over {self.params['scene_ramp']} s")
+            if self._last is not None:  # the controller gets the new model at once
+                self._publish(*self._last)
 
     # --- inputs -------------------------------------------------------------------------------
     def _on_state(self, msg: Any) -> None:
@@ -120,29 +130,43 @@ class VirtualEnvNode(Node):
             self.scene, from_ns(stamp), ring, p['ring_radius'], finger, p['finger_radius'],
             (msg.tracking_force.x, msg.tracking_force.y), (msg.env_force.x, msg.env_force.y)))
 
-    def _on_tick(self, tick: Tick) -> None:
-        js, fs = tick.inputs.get(TRIGGER), tick.inputs.get('finger')
-        ring = ring_position(self.geometry, js.position) if js is not None else \
+    def _on_finger(self, fs: Any) -> None:
+        stamp = to_ns(fs.header.stamp)
+        if self._last is not None and stamp <= self._last[0]:
+            return  # a re-sent state: its contact went out already
+        finger = (fs.position_base.x, fs.position_base.y) if fs.valid else \
             (math.nan, math.nan)
-        finger = (fs.position_base.x, fs.position_base.y) if fs is not None else \
-            (math.nan, math.nan)
-        self._publish(tick.stamp, finger, ring)
+        ring = (fs.ring_position.x, fs.ring_position.y)
+        self._last = (stamp, finger, ring)
+        self._publish(stamp, finger, ring)
 
     # --- outputs ------------------------------------------------------------------------------
+    def _ramp(self, stamp: int) -> tuple[float, float]:
+        """(scale at ``stamp``, growth 1/s) of the running scene-change ramp, (1, 0) if none."""
+        p = self.params
+        if self._ramp_pending:
+            self._ramp_start, self._ramp_pending = stamp, False
+        if self._ramp_start is None or not p['scene_ramp']:
+            self._ramp_start = None
+            return 1.0, 0.0
+        k = (stamp - self._ramp_start) / (p['scene_ramp'] * 1e9)
+        if k >= 1.0:
+            self._ramp_start = None
+            return 1.0, 0.0
+        return max(k, 0.0), 1.0 / p['scene_ramp']
+
     def _publish(self, stamp: int, finger: tuple[float, float],
                  ring: tuple[float, float]) -> None:
         p = self.params
         cf = self.scene.contact(finger[0], finger[1], p['finger_radius'])
         cr = self.scene.contact(ring[0], ring[1], p['ring_radius'])
-        if self._ramp_pending:
-            self._ramp_start, self._ramp_pending = stamp, False
-        if self._ramp_start is not None:
-            k = (stamp - self._ramp_start) / (p['scene_ramp'] * 1e9) if p['scene_ramp'] else 1.0
-            if k >= 1.0:
-                self._ramp_start = None
-            else:
-                cf = ramp_contact(cf, p['finger_radius'], k)
-                cr = ramp_contact(cr, p['ring_radius'], k)
+        scale, rate = self._ramp(stamp)
+        if scale < 1.0:
+            cf = ramp_contact(cf, p['finger_radius'], scale)
+            cr = ramp_contact(cr, p['ring_radius'], scale)
+        model: LocalModel = build_model(self.scene, stamp * 1e-9, finger, ring, p['reach'],
+                                        self.version, (scale, rate), p['finger_radius'],
+                                        p['ring_radius'])
         msg = M.ContactState(
             header=header(stamp, 'base'), seq=self.seq, d_finger=float(cf.d),
             d_ring=float(cr.d), d_finger_center=float(cf.d_center),
@@ -150,9 +174,14 @@ class VirtualEnvNode(Node):
             normal_ring=vec(cr.nx, cr.ny), closest_point=point(cf.cx, cf.cy),
             closest_point_ring=point(cr.cx, cr.cy), object_id=cf.object_id,
             object_id_ring=cr.object_id, finger_radius=float(p['finger_radius']),
-            ring_radius=float(p['ring_radius']))
+            ring_radius=float(p['ring_radius']),
+            objects=[M.SceneObject(id=o.id, type=o.type_name,
+                                   values=np.asarray(o.to_values(), dtype=float))
+                     for o in model.scene.objects],
+            blend_radius=float(model.scene.blend_radius), reach=float(model.reach),
+            scene_version=int(self.version) & 0xFFFFFFFF, ramp_scale=float(scale),
+            ramp_rate=float(rate))
         self.pub.publish(msg)
-        self.ticks.sent(stamp, (self.pub, msg))
         self.seq += 1
         if p['marker_rate'] > 0 and stamp >= self._next_marker:
             self._marker_due = (stamp, ring, finger)  # drawn when its controller state comes
