@@ -83,7 +83,7 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
     model_next: tuple[float, object] | None = None
     j = 0
     for k in range(n):
-        tk = float(t[k])
+        tk = int(round(float(t[k]) * 1e9)) * 1e-9  # whole ns, as the graph's stamps
         q = (float(cols['q1'][k]), float(cols['q2'][k]))
         dq = (float(cols['dq1'][k]), float(cols['dq2'][k]))
         ring, jac = fk_jacobian(geom, *q)
@@ -91,9 +91,10 @@ def rerun(rec: Recording, overrides: list[str]) -> dict[str, np.ndarray]:
         if model_next is not None and model_next[0] <= tk + 1e-9:
             world.model, model_next = model_next[1], None
         while j < len(scan_t) and scan_t[j] + lag <= tk + 1e-9:
-            ring_s = ring_at(cols, geom, float(scan_t[j]))
+            ts = int(round(float(scan_t[j]) * 1e9)) * 1e-9
+            ring_s = ring_at(cols, geom, ts)
             snap = world.finger = est.update(tk, Scan(rec.scan_counts[j], rec.angles, ring_s,
-                                                      float(scan_t[j])))
+                                                      ts))
             model = model_for(scene, snap, scn.controller.finger_radius,
                               scn.controller.ring_radius)[0]
             model_next = (tk + MODEL_DELAY_STEPS * dt, model)

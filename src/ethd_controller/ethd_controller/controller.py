@@ -231,6 +231,7 @@ class ControlInputs(NamedTuple):
     finger_radius: float = math.nan  # m, the finger message's radius (circle fit; NaN: none)
     finger_sensors: int = 0         # its sensors_used
     finger_residual: float = math.nan  # m, its fit_residual (NaN: none)
+    fault: str = ''                 # why an input was refused before it got here ('': none)
 
 
 class ControlOutput(NamedTuple):
@@ -474,6 +475,8 @@ class Controller:
             refused, stale = self._age_fault(inp)
             if refused is not None:
                 return refused
+        if inp.fault:
+            return self._zero(STATUS_INVALID, inp.fault, nan2, nan2)
         if not _finite(*inp.q, *inp.dq):
             return self._zero(STATUS_INVALID, 'joint state holds NaN/inf', nan2, nan2)
         lo, hi = JOINT_RANGE

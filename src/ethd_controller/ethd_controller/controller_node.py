@@ -63,6 +63,7 @@ from ethd_controller.radius_estimate import RADIUS_SOURCES
 from ethd_device.device import CONTROL_RATE, SENSOR_RATE, DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_device.five_bar import fk_jacobian
+from ethd_device.joints import JOINT_NAMES, by_name
 from ethd_device.ring_sensors import latency_ticks
 from ethd_device.step_inputs import MODEL_DELAY_STEPS, finger_due, model_due
 from ethd_estimator.estimator import FingerSnapshot
@@ -78,7 +79,6 @@ from ethd_ros.ticks import TRIGGER, TRIGGER_TOPIC, TickInputs, arrival_ages, tim
 from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 from ethd_virtual_env.local_model import LocalModel, model_from_wire
 
-JOINT_NAMES = ['joint1', 'joint2']
 #: s between two counts of the inputs' publishers
 PUBLISHER_CHECK_PERIOD = 0.5
 _EMPTY = np.zeros(0)
@@ -258,6 +258,9 @@ class ControllerNode(Node):
         # a second publisher on an input (a second graph, a bag player) would mix two streams
         self._inputs = (TRIGGER_TOPIC, 'ethd/finger', 'ethd/contact')
         self._mixed = ''
+        self._regressions = 0       # real time: finger states / models older than the one in use
+        self._seen_regressions = 0  # both counts at the last publisher check
+        self._silent_extra = ''
         self.create_timer(PUBLISHER_CHECK_PERIOD, self._check_publishers)
         self.get_logger().info(f"control_mode {self.ctl.mode}, timing {p['timing']}")
 
@@ -280,11 +283,30 @@ class ControllerNode(Node):
         return frozenset(need)
 
     def _check_publishers(self) -> None:
+        """
+        Hold zero torque while an input has two sources (a second graph, a bag player).
+
+        Lockstep: any second publisher holds it. Real time: a second publisher holds it only
+        while the inputs show it, stamps going back (two interleaved streams); a silent one,
+        the ghost a killed node leaves in the graph until its lease runs out, is logged and
+        control goes on: a restarted node is picked up at once.
+        """
         many = [(t, n) for t in self._inputs if (n := self.count_publishers(t)) > 1]
-        mixed = ('more than one publisher on ' + ', '.join(
-            f'{self.resolve_topic_name(t)} ({n})' for t, n in many)
-            + ': a second graph or a bag player on this ROS domain? Inputs of two sources '
-            'would mix') if many else ''
+        names = ', '.join(f'{self.resolve_topic_name(t)} ({n})' for t, n in many)
+        regressions = self._regressions + self.ticks.regressions
+        interleaved = regressions > self._seen_regressions
+        self._seen_regressions = regressions
+        if many and not self.lockstep and not interleaved:
+            if names != self._silent_extra:
+                self.get_logger().warning(
+                    f'more than one publisher on {names}, the inputs in order: a restarted '
+                    "node's ghost until its lease ends? Control goes on")
+            self._silent_extra = names
+            many = []
+        elif not many:
+            self._silent_extra = ''
+        mixed = ('more than one publisher on ' + names + ': a second graph or a bag player on '
+                 'this ROS domain? Inputs of two sources would mix') if many else ''
         if mixed and not self._mixed:
             self.get_logger().error(f'zero torque: {mixed}')
         elif self._mixed and not mixed:
@@ -305,6 +327,7 @@ class ControllerNode(Node):
     def _take_finger(self, msg: Any) -> bool:
         old = self._finger_msg
         if old is not None and to_ns(msg.header.stamp) < to_ns(old.header.stamp):
+            self._regressions += 1
             return False
         try:
             self.world.finger = snapshot(msg)
@@ -317,6 +340,7 @@ class ControllerNode(Node):
     def _take_contact(self, msg: Any) -> bool:
         old = self._contact_msg
         if old is not None and to_ns(msg.header.stamp) < to_ns(old.header.stamp):
+            self._regressions += 1
             return False
         try:
             self.world.model = local_model(msg)
@@ -361,7 +385,7 @@ class ControllerNode(Node):
     def _tick_publish(self, stamp_ns: int, out: ControlOutput, w: WorldAt) -> None:
         hdr = header(stamp_ns, 'base')
         torque = np.array(out.torque, dtype=float)
-        tau = M.JointState(header=hdr, name=JOINT_NAMES, position=_EMPTY, velocity=_EMPTY,
+        tau = M.JointState(header=hdr, name=list(JOINT_NAMES), position=_EMPTY, velocity=_EMPTY,
                            effort=torque)
         fe, cf, cr = w
         st = M.ControllerState(
@@ -426,10 +450,8 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
     arr = (lambda name: None) if arrived is None else \
         (lambda name: arrived.get(name, math.inf))
     nan2 = (math.nan, math.nan)
-    q = (float(js.position[0]), float(js.position[1])) \
-        if js is not None and len(js.position) >= 2 else nan2
-    dq = (float(js.velocity[0]), float(js.velocity[1])) \
-        if js is not None and len(js.velocity) >= 2 else nan2
+    joints = by_name(js.name, js.position, js.velocity) if js is not None else None
+    q, dq = (joints.position, joints.velocity) if joints is not None else (nan2, nan2)
     if all(map(math.isfinite, q)):
         ring, j = fk_jacobian(geometry, *q)
         ring_vel = (j[0] * dq[0] + j[1] * dq[1], j[2] * dq[0] + j[3] * dq[1])
@@ -445,7 +467,7 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
             m_age += max(finger_age, 0.0)
     else:
         m_age = math.inf
-    return w, control_inputs(
+    inp = control_inputs(
         q, dq, w,
         joint_age=_older(_age(now, to_ns(js.header.stamp) if js is not None else None),
                          arr(TRIGGER)),
@@ -453,6 +475,9 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
         contact_age=_older(_age(now, to_ns(cs.header.stamp) if cs is not None else None),
                            arr('contact')),
         measurement_age=m_age)
+    if joints is not None and joints.reason:
+        inp = inp._replace(fault=f'joint_states: {joints.reason}')
+    return w, inp
 
 
 def inputs(now: int, js: Any, fs: Any, cs: Any,

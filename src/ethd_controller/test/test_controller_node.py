@@ -24,7 +24,8 @@ def _hdr(stamp_ns: int) -> SimpleNamespace:
 
 
 def _msgs(stamp_ns: int, measurement_age: float = 0.001) -> tuple:
-    js = SimpleNamespace(header=_hdr(stamp_ns), position=list(Q), velocity=[0.0, 0.0])
+    js = SimpleNamespace(header=_hdr(stamp_ns), name=['joint1', 'joint2'], position=list(Q),
+                         velocity=[0.0, 0.0])
     v2 = SimpleNamespace
     fs = SimpleNamespace(header=_hdr(stamp_ns), valid=True, measurement_age=measurement_age,
                          position_base=v2(x=0.001, y=WORKSPACE_CENTRE[1]),
@@ -113,3 +114,15 @@ def test_a_malformed_model_is_refused():
     cs.objects = [SimpleNamespace(id='x', type='disc', values=[0.0, float('nan'), 0.01])]
     with pytest.raises(ConfigError, match='finite'):
         inputs(NOW, js, fs, cs)
+
+
+def test_joint_arrays_are_read_by_name():
+    js, fs, cs = _msgs(NOW)
+    ref = inputs(NOW, js, fs, cs)
+    js.name, js.position, js.velocity = ['joint2', 'joint1'], list(Q)[::-1], [0.0, 0.0]
+    swapped = inputs(NOW, js, fs, cs)
+    assert swapped.q == ref.q and not swapped.fault   # the same physical state
+    js.name = ['left', 'right']
+    out = Controller().step(inputs(NOW, js, fs, cs))
+    assert out.status == STATUS_INVALID and out.torque == (0.0, 0.0)
+    assert "joint_states: joint names ['left', 'right']: unknown left, right" in out.reason

@@ -29,6 +29,7 @@ from sensor_msgs.msg import JointState
 from ethd_device.device import CONTROL_RATE, DeviceParams
 from ethd_device.errors import ConfigError
 from ethd_device.five_bar import ring_position
+from ethd_device.joints import by_name
 from ethd_device.ring_sensors import latency_ticks
 from ethd_estimator.estimator import (
     CIRCLE_MODELS,
@@ -94,10 +95,10 @@ def _config(v: dict) -> EstimatorConfig:
         raise ConfigError(str(exc)) from None
 
 
-def valid_joints(msg: object) -> tuple[float, float] | None:
-    """The two joint angles of a JointState, or None when absent or not finite."""
-    q = tuple(msg.position[:2])
-    return q if len(q) == 2 and all(math.isfinite(v) for v in q) else None
+def valid_joints(msg: Any) -> tuple[float, float] | None:
+    """The two joint angles of a JointState, by name; None when absent, refused or not finite."""
+    q = by_name(msg.name, msg.position).position
+    return q if all(math.isfinite(v) for v in q) else None
 
 
 class EstimatorNode(Node):

@@ -100,6 +100,9 @@ class TickInputs:
         self._on_tick = on_tick
         self._delays = dict(delays or {})
         self._sent: tuple[int, tuple[tuple[WirePublisher, Any], ...]] | None = None
+        #: joint states whose stamp was not after the last tick's: a re-send (lockstep), or in
+        #: real time a second, interleaved source
+        self.regressions = 0
         qos = stream_qos(self.lockstep)
         subscribe(node, JointState, TRIGGER_TOPIC, self._on_trigger, qos)
         for name, (msg_type, topic) in (inputs or {}).items():
@@ -115,6 +118,7 @@ class TickInputs:
         stamp = to_ns(msg.header.stamp)
         state = self.gate.open(stamp, self._required(stamp), time.monotonic())
         if state == 'duplicate':
+            self.regressions += 1
             if self._sent is not None and self._sent[0] == stamp:
                 for pub, out in self._sent[1]:
                     pub.publish(out)

@@ -39,6 +39,7 @@ from sensor_msgs.msg import JointState
 
 from ethd_device.device import DeviceParams
 from ethd_device.errors import ConfigError
+from ethd_device.joints import JOINT_NAMES, by_name
 from ethd_msgs.msg import FingerTruth
 from ethd_ros.latency import LatencyStats
 from ethd_ros.node_main import run_node
@@ -55,7 +56,6 @@ from ethd_sim.sim_target_input import TargetInput
 from ethd_sim.sim_tf import RingTf
 from ethd_sim.trajectory import LoopedTrajectory
 
-JOINT_NAMES = ['joint1', 'joint2']
 #: The scenario of ``scenario:=''``: the paper's wall, the target from a topic.
 INTERACTIVE = 'interactive'
 
@@ -146,11 +146,16 @@ class SimNode(Node):
 
     # --- commands -----------------------------------------------------------------------------
     def _torque_of(self, msg: Any) -> tuple[float, float] | None:
-        eff = [float(e) for e in msg.effort]
-        if len(eff) != 2 or not all(math.isfinite(e) for e in eff):
+        joints = by_name(msg.name, (), (), msg.effort)
+        if joints.reason:
+            self.bad_torques += 1
+            self._warn_torque(f'ignoring torque command: {joints.reason}; zero torque applied')
+            return None
+        eff = list(joints.effort)
+        if not all(math.isfinite(e) for e in eff):
             self.bad_torques += 1
             self._warn_torque(
-                f'ignoring malformed torque command (effort={eff}): expected 2 finite values; '
+                f'ignoring malformed torque command (effort={eff}): expected finite values; '
                 'zero torque applied')
             return None
         return (float(eff[0]), float(eff[1]))
@@ -280,7 +285,7 @@ class SimNode(Node):
         if self.pub_clock is not None:
             self.pub_clock.publish(Clock(clock=from_ns(ns)))
         hdr = header(ns, 'base')
-        js = M.JointState(header=hdr, name=JOINT_NAMES, position=np.array(o.q_meas, float),
+        js = M.JointState(header=hdr, name=list(JOINT_NAMES), position=np.array(o.q_meas, float),
                           velocity=np.array(o.dq_meas, float), effort=np.array(o.effort, float))
         truth = M.FingerTruth(
             header=hdr, seq=self.k, position=point(*o.finger), velocity=vec(*o.finger_vel),

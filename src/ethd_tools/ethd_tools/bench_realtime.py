@@ -58,6 +58,8 @@ class Config:
 BASELINE = Config('baseline', 'separate', executor='single')
 #: What ``ethd up --realtime`` does on this machine (2 cores: composed).
 CANDIDATE = Config('candidate', 'composed', priority=20, recorder_nice=5)
+#: The five nodes as ``ros2 run`` starts them: a process each, normal priority.
+SEPARATE = Config('separate', 'separate')
 #: One lever at a time, from the baseline to the candidate (``ethd bench --realtime --levers``).
 LEVERS = (
     BASELINE,
@@ -231,14 +233,16 @@ def table(results: dict[str, dict[str, Any]]) -> str:
 def bench_realtime(duration: float = 30.0, levers: bool = False,
                    lockstep: bool = True, out: Path | None = None) -> dict[str, Any]:
     """
-    Measure the baseline and the candidate (or every lever) in one run.
+    Measure the baseline, the separate deployment and the candidate (or every lever).
+
+    All in one run, one after the other, on the same machine.
 
     :return: per configuration its figures; 'ratios' (candidate / baseline) of the main ones;
         'lockstep' speeds; 'table' (Markdown).
     """
     from tqdm import tqdm
     out = out or Path(tempfile.mkdtemp(prefix='ethd_bench_rt_'))
-    configs = LEVERS if levers else (BASELINE, CANDIDATE)
+    configs = LEVERS if levers else (BASELINE, SEPARATE, CANDIDATE)
     results: dict[str, Any] = {}
     with tqdm(total=duration * len(configs), unit='sim s', desc='real-time runs',
               bar_format='{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}<{remaining}]'

@@ -16,8 +16,8 @@ from sensor_msgs.msg import JointState
 from ethd_msgs.msg import ContactState, ControllerState, FingerState, FingerTruth, ProximityScan
 from ethd_ros.node_main import make_executor
 
-TOPICS = {'/ethd/proximity': (ProximityScan, 300.0), '/ethd/finger': (FingerState, 1000.0),
-          '/ethd/contact': (ContactState, 1000.0),
+TOPICS = {'/ethd/proximity': (ProximityScan, 300.0), '/ethd/finger': (FingerState, 300.0),
+          '/ethd/contact': (ContactState, 300.0),
           '/ethd/controller_state': (ControllerState, 1000.0),
           '/ethd/joint_torques': (JointState, 1000.0), '/joint_states': (JointState, 1000.0),
           '/ethd/finger_truth': (FingerTruth, 1000.0), '/clock': (Clock, 1000.0)}

@@ -20,7 +20,7 @@ def test_corner_through_the_graph_matches_headless(tmp_path):
     c = compare_runs(rec, ref.columns)
     assert c['match'], c
     assert c['steps'] == c['steps_ref'] == 4001
-    for key in ('max_ring_m', 'max_true_m', 'max_f_m'):
+    for key in ('max_ring_m', 'max_true_m', 'max_ctl_f_m'):
         assert c[key] < MATCH_TOLERANCE, (key, c)
     assert rec.scenario['scene']['blend_radius'] == 0.01
     assert 'path' in rec.scenario

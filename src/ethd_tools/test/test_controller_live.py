@@ -82,7 +82,7 @@ def test_slow_loop_falls_back_with_a_reason_and_ramps_back(controller):
 
 # the timing guard at its widest: this test is about the inputs' sources, not the load
 @pytest.mark.parametrize('controller', [['-p', 'timing_margin:=4.0']], indirect=True)
-def test_a_second_publisher_on_an_input_gives_zero_torque(controller):
+def test_a_second_source_on_an_input_gives_zero_torque_a_silent_one_does_not(controller):
     from sensor_msgs.msg import JointState
     node = rclpy.create_node('ethd_test_fake_chain')
     states: list[tuple[float, int, str]] = []
@@ -99,7 +99,19 @@ def test_a_second_publisher_on_an_input_gives_zero_torque(controller):
         t0 = time.monotonic()
         pub = other.create_publisher(JointState, 'joint_states', stream_qos(writer=True))
         time.sleep(2.0)
-        late = [s for s in states if s[0] > t0 + 1.5]
+        # a silent second publisher (a killed node's ghost until its lease ends): control on
+        silent = [s for s in states if s[0] > t0 + 1.0]
+        assert silent and all(s[1] == 0 for s in silent), silent[:3]
+        # the second source publishes: older stamps among the chain's, zero torque
+        t0 = time.monotonic()
+        msg = JointState(name=['joint1', 'joint2'], position=[0.0, 0.0], velocity=[0.0, 0.0],
+                         effort=[0.0, 0.0])
+        while time.monotonic() < t0 + 2.0:
+            ns = time.time_ns() - 500_000_000
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+            pub.publish(msg)
+            time.sleep(0.005)
+        late = [s for s in states if t0 + 1.5 < s[0] < t0 + 2.0]
         assert late and all(s[1] == 2 for s in late), late[:3]
         assert 'more than one publisher on /joint_states (2)' in late[-1][2]
         other.destroy_publisher(pub)

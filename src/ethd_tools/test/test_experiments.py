@@ -24,7 +24,7 @@ def test_fig12_smooth_single_contact_at_wall_no_peaks(paper_runs):
     assert m['ft_peak_transition_n'] < 0.5
     # the ring waits at the wall: its avatar periphery never goes > 1.5 mm past the wall
     # before the finger touches it
-    assert np.nanmin(rec.columns['c_d_ring']) > -0.012
+    assert np.nanmin(rec.columns['d_r']) > -0.012
 
 
 def test_fig09_switch_works_with_overshoots(paper_runs):

@@ -22,7 +22,7 @@ def test_every_step_matches_headless(graph_runs, paper_runs, name):
     ref_metrics, ref = headless[name]
     c = compare_runs(rec, ref.columns)
     assert c['steps'] == c['steps_ref'] == 4501
-    for key in ('max_ring_m', 'max_true_m', 'max_f_m'):
+    for key in ('max_ring_m', 'max_true_m', 'max_ctl_f_m'):
         assert c[key] < MATCH_TOLERANCE, (key, c)
     for key, value in ref_metrics.items():
         got = metrics[key]

@@ -1,8 +1,11 @@
 """
 The live node graph in real time: processes stopped, killed and restarted mid-run.
 
+- the five nodes a process each, as ``ros2 run`` starts them: the wall is felt (F_e in the
+  controller state, the force on the finger in the truth);
 - the estimator (a process of its own) stopped: zero torque within the staleness limit, and
-  control back when it is restarted;
+  control back when it is restarted; SIGKILLed and restarted: control back at once, no hold
+  for the killed node's ghost in the graph;
 - the composed deployment ``ethd up --realtime`` uses on 2 cores: the sim killed and restarted;
 - Ctrl-C (or SIGTERM) to ``ethd up``'s process group: a clean stop and a readable bag.
 """
@@ -20,7 +23,6 @@ import rclpy
 from ethd_bringup.graph_run import prepare, start_graph
 from ethd_bringup.process import start, stop_all
 from ethd_msgs.msg import ControllerState
-from ethd_ros.node_main import PRIORITY_ENV
 
 # Real-time tests depend on the shared 2-core machine's load: they pass alone every time, and
 # in a full suite run now and then one falls behind; rerun (pytest-rerunfailures) up to twice.
@@ -40,17 +42,40 @@ def ros():
 
 
 @REALTIME_RERUNS
-def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
-    # the deployment ethd up chooses on 2 cores, with the estimator in a process of its own
-    # at 250 Hz: three processes of the 1 kHz chain do not keep up on a slow 2-core machine,
-    # and this is a test of the restart (the loop at 1 kHz: the composed test below)
-    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120', 'physics.dt=0.004'],
-                   WIDE_GUARD_SLOW, record=False, deployment='composed', own=('estimator',))
-    # all three at normal priority: with the composed nodes and the sim at SCHED_FIFO, a
-    # machine too slow for 1 kHz gives them both cores and the estimator never runs
-    env = {**os.environ, PRIORITY_ENV: '0'}
-    procs = start_graph(d, 'realtime', record=False, deployment='composed', own=('estimator',),
-                        env=env)
+def test_separate_deployment_renders_the_wall(ros, tmp_path):
+    """Five processes, the card's deployment: the finger pushed on the wall feels it."""
+    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=60'], record=False,
+                   deployment='separate')
+    procs = start_graph(d, 'realtime', record=False, deployment='separate')
+    assert [p.name for p in procs][-1] == 'sim' and len(procs) == 5
+    obs = Observer('ethd_test_separate', ('/ethd/controller_state', '/ethd/finger_truth'))
+    try:
+        def pushed():
+            return any(abs(m.contact_force.x) > 3.0 for _, m in obs.got['/ethd/finger_truth'])
+        assert obs.spin(60.0, pushed), f'the wall was never pushed: {procs[-1].tail(3)}'
+        obs.spin(0.5)
+        states = obs.states()
+        ok = [s for s in states if s.status == ControllerState.STATUS_OK]
+        fe = max(abs(s.env_force.x) for s in ok)
+        assert fe > 3.0, 'no F_e while the finger pushed on the wall'
+        # the force on the finger is the wall's, not a ring dragged through it
+        force = max(abs(m.contact_force.x) for _, m in obs.got['/ethd/finger_truth'])
+        assert force < 3.0 * fe
+        share = len(ok) / len(states)
+        assert share > 0.9, f'{100 * share:.1f} % OK ticks'
+    finally:
+        obs.close()
+        codes = stop_all(procs)
+    assert set(codes.values()) == {0}, codes
+
+
+@REALTIME_RERUNS
+@pytest.mark.parametrize('how', ['sigint', 'sigkill'])
+def test_realtime_estimator_stopped_and_restarted(ros, tmp_path, how):
+    # the card's deployment: every node a process of its own, at 1 kHz
+    _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'],
+                   WIDE_GUARD_SLOW, record=False, deployment='separate')
+    procs = start_graph(d, 'realtime', record=False, deployment='separate')
     obs = Observer('ethd_test_realtime', ('/ethd/controller_state', '/ethd/finger'))
     try:
         def running():
@@ -60,7 +85,11 @@ def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
         assert obs.spin(60.0, running), 'control never ran'
         est = next(p for p in procs if p.name == 'estimator')
         with obs.spinning():
-            assert est.stop() == 0
+            if how == 'sigint':
+                assert est.stop() == 0
+            else:
+                est.proc.kill()
+                est.proc.wait()
         obs.spin(1.0)
         last_finger = max(_stamp(m) for _, m in obs.got['/ethd/finger'])
         after = [s for s in obs.states() if _stamp(s) > last_finger]
@@ -75,6 +104,7 @@ def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
                           ['--ros-args', '--params-file', str(d / 'params.yaml')], d / 'logs')
         procs[procs.index(est)] = restarted
         n = len(obs.states())
+        t_restart = time.monotonic()
 
         def back():
             ok = [x for x in obs.states()[n:] if x.status == 0 and abs(x.torque[0]) > 0]
@@ -84,6 +114,9 @@ def test_realtime_estimator_stopped_and_restarted(ros, tmp_path):
             seen = Counter(x.status_reason for x in obs.states()[n:])
             pytest.fail(f'control did not resume after the restart: {seen.most_common(4)}; '
                         f'estimator log: {restarted.tail(3)}')
+        # picked up as soon as the new process runs: no hold for a killed node's ghost (its
+        # DDS lease is 4 s), the process's own start-up (~1-2 s here) aside
+        assert time.monotonic() - t_restart < 3.5
         assert not any(math.isnan(x) for s in obs.states() for x in s.torque)
     finally:
         obs.close()

@@ -104,3 +104,51 @@ def finite_model(model: LocalModel) -> bool:
     """True when the model's numbers are usable (reach, ramp)."""
     return (math.isfinite(model.reach) and model.reach > 0 and math.isfinite(model.ramp_scale)
             and math.isfinite(model.ramp_rate))
+
+
+def model_error(scene: Scene, speed: float = 0.45, horizon: float = 0.02,
+                law_range: float = 0.03, reach: float = DEFAULT_REACH, spacing: float = 0.004,
+                directions: int = 16, steps: int = 8) -> dict[str, float]:
+    """
+    The error a local model adds against the whole scene, for avatars moving after the model.
+
+    Models are made at points around every object (a grid of ``spacing`` over the objects'
+    surfaces +-``law_range``); from each, the avatar travels at ``speed`` for up to
+    ``horizon`` s in ``directions`` directions, and the model's centre distance and normal are
+    compared with the whole scene's wherever the scene's distance is within ``law_range``
+    (beyond it no law sees the object).
+
+    :return: ``max_distance_error_m``, ``max_normal_error`` (|n_model - n_scene|), the number
+        of ``comparisons`` and of ``left_out`` points (model empty where the scene is within
+        range: never, for a reach above ``law_range`` + ``speed`` x ``horizon``).
+    """
+    pts: list[tuple[float, float]] = []
+    for obj in scene.objects:
+        c = obj.marker((0.0, 0.42)).center
+        n = int(round(2 * (law_range + 0.03) / spacing))
+        for i in range(n + 1):
+            for j in range(n + 1):
+                p = (c[0] - law_range - 0.03 + i * spacing, c[1] - law_range - 0.03 + j * spacing)
+                if abs(obj.sdf(*p)[0]) <= law_range:
+                    pts.append(p)
+    worst_d = worst_n = 0.0
+    count = left_out = 0
+    for p0 in pts:
+        model = build_model(scene, 0.0, p0, p0, reach)
+        for a in range(directions):
+            ux, uy = math.cos(2 * math.pi * a / directions), math.sin(2 * math.pi * a / directions)
+            for s in range(1, steps + 1):
+                t = horizon * s / steps
+                x, y = p0[0] + speed * t * ux, p0[1] + speed * t * uy
+                exact = scene.contact(x, y, 0.0)
+                if not exact.d_center <= law_range:
+                    continue
+                got = model.scene.contact(x, y, 0.0)
+                count += 1
+                if not math.isfinite(got.d_center):
+                    left_out += 1
+                    continue
+                worst_d = max(worst_d, abs(got.d_center - exact.d_center))
+                worst_n = max(worst_n, math.hypot(got.nx - exact.nx, got.ny - exact.ny))
+    return {'max_distance_error_m': worst_d, 'max_normal_error': worst_n,
+            'comparisons': count, 'left_out': left_out}
