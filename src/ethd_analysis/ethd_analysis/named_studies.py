@@ -11,6 +11,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+#: the files each study writes into its ``--out`` directory
+STUDY_FILES = {'zwidth': ('zwidth.md', 'zwidth.png', 'zwidth.json'),
+               'radius_estimate': ('radius_study.md', 'radius_study.png')}
+
 
 def run_named(name: str, out: Path, laws: str | None, sets: tuple[str, ...],
               workers: int | None) -> int:
@@ -23,8 +27,15 @@ def run_named(name: str, out: Path, laws: str | None, sets: tuple[str, ...],
     :param sets: scenario overrides for every run (zwidth only).
     :param workers: processes (None: os.cpu_count()).
     :return: 0.
+    :raises ConfigError: ``workers`` < 1.
+    :raises EthdError: ``out`` holds the study's files, not written by the tools.
     """
     from tqdm import tqdm
+
+    from ethd_analysis.pool import check_workers
+    from ethd_analysis.rundir import claim_out_dir
+    check_workers(workers)
+    claim_out_dir(out, STUDY_FILES[name])  # refused before anything runs
     if name == 'zwidth':
         from ethd_analysis import zwidth
         law_t = tuple(x.strip() for x in laws.split(',') if x.strip()) if laws else zwidth.LAWS

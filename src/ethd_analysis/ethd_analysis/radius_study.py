@@ -15,9 +15,7 @@ convergence time of the R_f in use (:func:`convergence_time`). Pure module: no r
 from __future__ import annotations
 
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 import math
-import os
 from pathlib import Path
 from typing import Any
 
@@ -76,15 +74,14 @@ def _rf_in_contact(cols: dict[str, np.ndarray]) -> tuple[float, float]:
 def run_study(radii: tuple[float, ...] = RADII, workers: int | None = None,
               progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
     """Every run x radius in a process pool, in (radius, run) order."""
+    from ethd_analysis.pool import run_pool
     jobs = [(lbl, r) for r in radii for lbl in RUNS]
-    out: list[dict[str, Any] | None] = [None] * len(jobs)
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-        futs = {pool.submit(run_one, lbl, r): i for i, (lbl, r) in enumerate(jobs)}
-        for f in as_completed(futs):
-            out[futs[f]] = f.result()
-            if progress is not None:
-                progress(1)
-    return [r for r in out if r is not None]
+    return run_pool(_run_job, jobs, workers, progress)
+
+
+def _run_job(job: tuple[str, float]) -> dict[str, Any]:
+    """:func:`run_one` of a (label, radius) pair (top-level: picklable for the pool)."""
+    return run_one(*job)
 
 
 def study_table(results: list[dict[str, Any]]) -> str:

@@ -58,3 +58,27 @@ def fresh_run_dir(out: str | Path, name: str) -> Path:
     d.mkdir(parents=True, exist_ok=True)
     (d / MARKER).write_text('made by ethd: a later run of the same name replaces it\n')
     return d
+
+
+def claim_out_dir(out: str | Path, files: tuple[str, ...]) -> Path:
+    """
+    Make ``out`` ready for the tools to write ``files`` into (a sweep's ``--out``).
+
+    A file of that name there is only overwritten when ``out`` holds the marker (the tools made
+    it); otherwise nothing is touched. The marker is written into ``out``.
+
+    :return: ``out``.
+    :raises EthdError: ``out`` is not a directory, or holds one of ``files`` without the marker.
+    """
+    d = Path(out)
+    if d.exists() and not d.is_dir():
+        raise EthdError(f'{d} exists and is not a directory: choose another --out')
+    if not (d / MARKER).is_file():
+        mine = [f for f in files if (d / f).exists() or (d / f).is_symlink()]
+        if mine:
+            raise EthdError(f'{d / mine[0]} exists and was not written by ethd (no {MARKER} '
+                            f'in {d}): not overwriting it; move it or choose another --out')
+    d.mkdir(parents=True, exist_ok=True)
+    if not (d / MARKER).is_file():
+        (d / MARKER).write_text('made by ethd: a later run writing here replaces its files\n')
+    return d

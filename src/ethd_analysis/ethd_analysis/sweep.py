@@ -43,6 +43,11 @@ SWEEP_METRICS = (
 )
 #: minimum-jerk peak speed over mean speed
 MIN_JERK_PEAK = 1.875
+#: simulated seconds per wall second of one headless run on one process (``ethd bench``'s
+#: ``sim_realtime_factor`` on a 2-core machine): the estimate printed before a sweep
+HEADLESS_FACTOR = 5.7
+#: a grid larger than this runs only when confirmed (``ethd sweep --yes``)
+CONFIRM_ABOVE = 1000
 
 
 @dataclass(frozen=True)
@@ -259,18 +264,53 @@ def run_sweep(spec: SweepSpec, workers: int | None = None,
 
     :param progress: called with 1 after each finished point.
     :return: the metrics per point, in grid order.
+    :raises SweepInterrupted: a signal stopped it (the workers are gone); with the finished
+        points' metrics, in grid order.
     """
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    import os
+    from ethd_analysis.pool import PoolInterrupted, run_pool
+    try:
+        return run_pool(run_point, expand_grid(spec), workers, progress)
+    except PoolInterrupted as exc:
+        raise SweepInterrupted([exc.done[i] for i in sorted(exc.done)], exc.total) from None
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep stopped by a signal: ``results`` (grid order) of ``total`` points finished."""
+
+    def __init__(self, results: list[dict[str, Any]], total: int) -> None:
+        """:param results: the finished points' metrics. :param total: the grid's size."""
+        super().__init__(f'{len(results)} of {total} runs finished')
+        self.results = results
+        self.total = total
+
+
+def estimate(spec: SweepSpec, workers: int) -> tuple[int, float]:
+    """
+    The grid's size and its expected wall time (s) on ``workers`` processes.
+
+    Simulated seconds per run from each law's first and last grid point (a derived speed
+    changes the duration), at :data:`HEADLESS_FACTOR` times real time per process.
+    """
     points = expand_grid(spec)
-    results: list[dict[str, Any] | None] = [None] * len(points)
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-        futures = {pool.submit(run_point, p): i for i, p in enumerate(points)}
-        for fut in as_completed(futures):
-            results[futures[fut]] = fut.result()
-            if progress is not None:
-                progress(1)
-    return [r for r in results if r is not None]
+    sim_s = 0.0
+    for law in spec.laws:
+        own = [p for p in points if p.law == law]
+        ends = own[:1] + own[1:][-1:]
+        mean = sum(point_scenario(p).duration for p in ends) / len(ends)
+        sim_s += mean * len(own)
+    return len(points), sim_s / HEADLESS_FACTOR / max(1, min(workers, len(points)))
+
+
+def estimate_text(n: int, seconds: float, workers: int) -> str:
+    """``'600 runs on 2 workers: about 4 min'``."""
+    if seconds < 90:
+        t = f'{seconds:.0f} s'
+    elif seconds < 5400:
+        t = f'{seconds / 60:.0f} min'
+    else:
+        t = f'{seconds / 3600:.1f} h'
+    return f"{n} run{'s' if n != 1 else ''} on {min(workers, n)} worker" \
+        f"{'s' if min(workers, n) != 1 else ''}: about {t}"
 
 
 def _fmt(fmt: str, v: Any) -> str:
@@ -279,11 +319,13 @@ def _fmt(fmt: str, v: Any) -> str:
     return fmt.format(v)
 
 
-def sweep_table(spec: SweepSpec, results: list[dict[str, Any]]) -> str:
-    """Markdown: one row per grid point, one column per claim."""
+def sweep_table(spec: SweepSpec, results: list[dict[str, Any]], note: str = '') -> str:
+    """Markdown: one row per grid point, one column per claim (``note``: a line above)."""
     lines = [f'# Sweep {spec.name}: {spec.key}', '']
     if spec.description:
         lines += [spec.description, '']
+    if note:
+        lines += [note, '']
     fixed = [*spec.sets] + [f'{law}: {", ".join(v)}' for law, v in spec.law_sets.items() if v]
     if fixed:
         lines += ['Fixed: ' + '; '.join(fixed), '']
@@ -324,9 +366,21 @@ def sweep_figure(spec: SweepSpec, results: list[dict[str, Any]], path: Path) -> 
     return Path(path)
 
 
-def write_sweep(spec: SweepSpec, results: list[dict[str, Any]], out: Path) -> tuple[Path, Path]:
-    """Write ``out/sweep.md`` and ``out/sweep.png``; return their paths."""
-    out.mkdir(parents=True, exist_ok=True)
+#: the files a sweep writes into its ``--out`` directory
+SWEEP_FILES = ('sweep.md', 'sweep.png')
+
+
+def write_sweep(spec: SweepSpec, results: list[dict[str, Any]], out: Path,
+                note: str = '') -> tuple[Path, Path]:
+    """
+    Write ``out/sweep.md`` and ``out/sweep.png``; return their paths.
+
+    :param note: a line above the table (a partial sweep says so).
+    :raises EthdError: ``out`` holds a sweep file the tools did not write
+        (:func:`ethd_analysis.rundir.claim_out_dir`).
+    """
+    from ethd_analysis.rundir import claim_out_dir
+    claim_out_dir(out, SWEEP_FILES)
     md = out / 'sweep.md'
-    md.write_text(sweep_table(spec, results))
+    md.write_text(sweep_table(spec, results, note))
     return md, sweep_figure(spec, results, out / 'sweep.png')

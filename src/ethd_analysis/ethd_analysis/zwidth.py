@@ -33,11 +33,9 @@ Pure module: no rclpy.
 from __future__ import annotations
 
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
@@ -180,15 +178,9 @@ def run_zpoint(point: ZPoint) -> dict[str, Any]:
 
 def run_map(points: list[ZPoint], workers: int | None = None,
             progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
-    """Every point in a process pool; results in grid order."""
-    results: list[dict[str, Any] | None] = [None] * len(points)
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-        futures = {pool.submit(run_zpoint, p): i for i, p in enumerate(points)}
-        for fut in as_completed(futures):
-            results[futures[fut]] = fut.result()
-            if progress is not None:
-                progress(1)
-    return [r for r in results if r is not None]
+    """Every point in a process pool (:func:`ethd_analysis.pool.run_pool`); grid order."""
+    from ethd_analysis.pool import run_pool
+    return run_pool(run_zpoint, points, workers, progress)
 
 
 def map_table(results: list[dict[str, Any]]) -> str:

@@ -258,15 +258,22 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
+    from ethd_analysis.pool import check_workers
+    from ethd_analysis.rundir import claim_out_dir
     from ethd_analysis.sweep import (
+        CONFIRM_ABOVE,
+        SWEEP_FILES,
+        SweepInterrupted,
         SweepSpec,
-        expand_grid,
+        estimate,
+        estimate_text,
         load_sweep,
         parse_assignment,
         run_sweep,
         write_sweep,
     )
     from ethd_device.errors import ConfigError
+    check_workers(args.workers)
     if (args.grid is None) == (args.named is None):
         raise ConfigError('give either KEY=V1,V2,... or --named NAME')
     # the profile is a scenario key like any other: --set profile=NAME, under the other --set
@@ -282,10 +289,22 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.law:
         spec = replace(spec, laws=tuple(x.strip() for x in args.law.split(',') if x.strip()))
     spec = replace(spec, sets=(*spec.sets, *sets)).validated()
-    n = len(expand_grid(spec))
-    with tqdm(total=n, desc=f'sweep {spec.name}', unit='run') as bar:
-        results = run_sweep(spec, workers=args.workers, progress=bar.update)
-    md, png = write_sweep(spec, results, Path(args.out))
+    workers = check_workers(args.workers)
+    n, seconds = estimate(spec, workers)
+    print(f'sweep {spec.name}: {estimate_text(n, seconds, workers)}', flush=True)
+    if n > CONFIRM_ABOVE and not args.yes:
+        raise ConfigError(f'{n} runs is more than {CONFIRM_ABOVE}: add --yes to run them')
+    out = Path(args.out)
+    claim_out_dir(out, SWEEP_FILES)  # refused before anything runs
+    try:
+        with tqdm(total=n, desc=f'sweep {spec.name}', unit='run') as bar:
+            results = run_sweep(spec, workers=workers, progress=bar.update)
+    except SweepInterrupted as exc:
+        if exc.results:
+            md, png = write_sweep(spec, exc.results, out, note=f'Interrupted: {exc}.')
+            print(f'ethd sweep: interrupted, {exc}: wrote {md} and {png}', file=sys.stderr)
+        raise
+    md, png = write_sweep(spec, results, out)
     print(md.read_text())
     print(f'wrote {md} and {png}')
     return 0
@@ -422,6 +441,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help='a fixed scenario override for every run, repeatable')
     sw.add_argument('--workers', type=int, default=None,
                     help='processes (default: os.cpu_count())')
+    sw.add_argument('--yes', action='store_true',
+                    help='run a grid of more than 1,000 runs (refused without it)')
     _profile_arg(sw)
     sw.set_defaults(func=_cmd_sweep)
     # its options are ethd_view's own (ethd view --help): '+' as prefix hands '--x' over as is
@@ -432,25 +453,40 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: the last stopping signal seen (SIGINT or SIGTERM): the exit code is 128 + it
+_stopped_by: dict[str, int] = {'signal': signal.SIGINT}
+
+
+def _stop_on_signal(signum: int, _frame: object) -> None:
+    """SIGINT / SIGTERM: leave the command through KeyboardInterrupt (its clean-up runs)."""
+    _stopped_by['signal'] = signum
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; errors of the project print one line and exit 2."""
+    """
+    Entry point; errors of the project print one line and exit 2.
+
+    SIGINT (Ctrl-C) and SIGTERM (a process manager, ``timeout``, a closed session) stop a
+    command the same way: what it started is stopped, what is finished is kept, and the exit
+    code is 130 (SIGINT) or 143 (SIGTERM).
+    """
     args = build_parser().parse_args(argv)
-    # SIGTERM (a process manager, a closed session) stops a run the way Ctrl-C does: the nodes
-    # are stopped and the bag closed before the command ends
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _stop_on_signal)
     try:
         return args.func(args)
     except EthdError as exc:
         from ethd_bringup.graph_run import Interrupted
         if isinstance(exc, Interrupted):
             print(f'ethd {args.cmd}: {exc}', file=sys.stderr)
-            return 130
+            return 128 + _stopped_by['signal']
         print(f'ethd {args.cmd}: error: {exc}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f'ethd {args.cmd}: interrupted', file=sys.stderr)
-        return 130
-    except (FileExistsError, FileNotFoundError) as exc:
+        return 128 + _stopped_by['signal']
+    except OSError as exc:  # a read-only or full file system, a missing file
         print(f'ethd {args.cmd}: error: {exc}', file=sys.stderr)
         return 2
 
