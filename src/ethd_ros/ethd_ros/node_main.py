@@ -10,8 +10,13 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
   collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
   stay short, and the interpreter switches threads every 0.2 ms instead of 5 ms.
 - ``ETHD_PROFILE=/tmp/prof-{pid}.out``: a cProfile of the spin loop, written at the stop.
-- A second SIGINT during teardown (a terminal's Ctrl-C reaches the whole process group, and
-  ``ros2 launch`` forwards one more) is ignored: no traceback.
+- Signals: the process owns SIGINT and SIGTERM (rclpy is initialised without its own
+  handlers). A handler only sets a flag; the spin loop sees it within ``SPIN_SLICE``, stops
+  running callbacks, and only then are the nodes closed and destroyed and the context shut
+  down. No callback is interrupted by KeyboardInterrupt (the EventsExecutor logs that as
+  FATAL) and none publishes on a shut-down context. A second SIGINT during teardown (a
+  terminal's Ctrl-C reaches the whole process group, and ``ros2 launch`` forwards one more)
+  is ignored: no traceback.
 """
 
 from __future__ import annotations
@@ -38,6 +43,8 @@ CPUS_ENV = 'ETHD_CPUS'
 SWITCH_INTERVAL = 0.0002
 #: Environment variable: write a cProfile of the spin loop to this path (``{pid}`` expands).
 PROFILE_ENV = 'ETHD_PROFILE'
+#: s, the longest ``spin_once`` wait: a signal stops the loop within this
+SPIN_SLICE = 0.1
 
 
 def make_executor(context: rclpy.Context | None = None) -> Executor:
@@ -51,11 +58,17 @@ def make_executor(context: rclpy.Context | None = None) -> Executor:
     return SingleThreadedExecutor(context=context)
 
 
-def spin(executor: Executor, context: rclpy.Context | None = None) -> None:
-    """Spin ``executor`` until the context shuts down (``spin_once`` loop, see above)."""
+def spin(executor: Executor, context: rclpy.Context | None = None,
+         stop: dict[str, int | None] | None = None) -> None:
+    """
+    Spin ``executor`` until the context shuts down or a signal is seen (``spin_once`` loop).
+
+    :param stop: the flag of :func:`init_with_stop_flag`: the loop ends once
+        ``stop['signal']`` is set (within :data:`SPIN_SLICE` s of the signal).
+    """
     ok = (context or rclpy.get_default_context()).ok
-    while ok():
-        executor.spin_once(timeout_sec=0.1)
+    while ok() and (stop is None or stop['signal'] is None):
+        executor.spin_once(timeout_sec=SPIN_SLICE)
 
 
 def tune_process(log: Callable[[str], None]) -> None:
@@ -131,7 +144,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     sys.unraisablehook = _quiet_teardown_hook(sys.unraisablehook)
     try:
         try:
-            rclpy.init(args=args)
+            stop = init_with_stop_flag(args)
         except RuntimeError as exc:  # rcl's argument parsing: a bad or missing params file
             raise EthdError(f'bad ROS arguments ({str(exc).splitlines()[0]}): check the '
                             '--params-file path and its YAML') from None
@@ -150,12 +163,12 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
             profiler = cProfile.Profile()
             profiler.enable()
             try:
-                spin(executor)
+                spin(executor, stop=stop)
             finally:
                 profiler.disable()
                 profiler.dump_stats(profile.replace('{pid}', str(os.getpid())))
         else:
-            spin(executor)
+            spin(executor, stop=stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except _startup_errors() as exc:
@@ -187,9 +200,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         sys.exit(code)
 
 
-def init_with_stop_flag(args: list[str]) -> dict[str, int | None]:
+def init_with_stop_flag(args: list[str] | None) -> dict[str, int | None]:
     """
-    ``rclpy.init`` for tools that must finish their work on SIGINT/SIGTERM (recorder, player).
+    ``rclpy.init`` for processes that stop on SIGINT/SIGTERM themselves (nodes, recorder, player).
 
     rclpy's own handlers are replaced by ones that only set ``flag['signal']``: the tool's loop
     checks it, then closes its files properly.
