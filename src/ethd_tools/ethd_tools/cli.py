@@ -453,6 +453,24 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _check_namespace(args: argparse.Namespace) -> None:
+    """
+    Refuse a ``--namespace`` that is not a ROS namespace before anything starts.
+
+    :raises ConfigError: naming it and what a namespace may hold.
+    """
+    ns = getattr(args, 'namespace', None)
+    if ns:
+        from ethd_bag.schema import normalise_namespace
+        from ethd_device.errors import ConfigError
+        try:
+            normalise_namespace(ns)
+        except ConfigError:
+            raise ConfigError(f"--namespace {ns!r}: not a ROS namespace: expected names of "
+                              "letters, digits and '_', each starting with a letter or '_', "
+                              "separated by single '/', e.g. /left") from None
+
+
 #: the last stopping signal seen (SIGINT or SIGTERM): the exit code is 128 + it
 _stopped_by: dict[str, int] = {'signal': signal.SIGINT}
 
@@ -475,6 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _stop_on_signal)
     try:
+        _check_namespace(args)
         return args.func(args)
     except EthdError as exc:
         from ethd_bringup.graph_run import Interrupted

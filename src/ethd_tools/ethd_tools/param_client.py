@@ -10,6 +10,7 @@ Values on the command line are read as YAML, as ``ros2 param set`` does: ``5`` i
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -87,9 +88,17 @@ class ParamClient:
 
         :param target: node name, with or without the leading '/'.
         :param executor: the executor ``node`` is spun by, if any (else rclpy's global one).
+        :raises ParamError: ``target`` is not a valid ROS node name.
         """
+        from rclpy.exceptions import NameValidationException
+        from rclpy.validate_full_topic_name import validate_full_topic_name
         self.node = node
         self.target = target if target.startswith('/') else '/' + target
+        try:
+            validate_full_topic_name(f'{self.target}/get_parameters', is_service=True)
+        except NameValidationException as exc:
+            why = str(exc).splitlines()[0].split(': ', 1)[-1].rstrip(':')
+            raise ParamError(f'node {target!r}: not a valid ROS node name ({why})') from None
         self.timeout = timeout
         self.executor = executor
 
@@ -115,9 +124,12 @@ class ParamClient:
         return sorted(res.result.names)
 
     def get(self, names: list[str]) -> dict[str, Any]:
-        """Values (None: not set / undeclared)."""
+        """Values (None: not set / undeclared; a node answers nothing if one is undeclared)."""
         res = self._call(GetParameters, 'get_parameters', GetParameters.Request(names=names))
-        return {n: from_value(v) for n, v in zip(names, res.values)}
+        values = list(res.values)
+        if len(values) != len(names):
+            return {n: None for n in names}
+        return {n: from_value(v) for n, v in zip(names, values)}
 
     def set(self, name: str, text: str) -> tuple[bool, str]:
         """Set one parameter from its command-line text; (successful, reason)."""
@@ -148,15 +160,19 @@ def run(action: str, target: str, rest: list[str], timeout: float = 5.0) -> int:
                 raise ParamError('ethd param get NODE NAME...')
             for n, v in pc.get(rest).items():
                 if v is None:
-                    print(f"Parameter '{n}' not set")
+                    print(f"Parameter '{n}' not set", file=sys.stderr)
                     return 1
                 print(f'{n}: {v!r}' if len(rest) > 1 else f'{v!r}')
         elif action == 'set':
             if len(rest) != 2:
                 raise ParamError('ethd param set NODE NAME VALUE')
             ok, reason = pc.set(rest[0], rest[1])
-            print('Set parameter successful' if ok else f'Setting parameter failed: {reason}')
-            return 0 if ok else 1
+            if not ok:  # one line, on stderr; exit 1: the node refused
+                if 'undeclared parameter' in reason:
+                    reason = f'{pc.target} has no parameter {rest[0]!r}'
+                print(f'Setting parameter failed: {reason}', file=sys.stderr)
+                return 1
+            print('Set parameter successful')
         elif action == 'describe':
             names = rest or pc.list()
             for d in pc.describe(names):
