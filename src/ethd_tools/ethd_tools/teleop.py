@@ -27,6 +27,9 @@ from typing import Any
 from ethd_bag.schema import STATUS_NAMES
 from ethd_device.errors import EthdError
 
+#: s, the spin thread's longest wait: :meth:`TeleopNode.close` joins it within this
+SPIN_SLICE = 0.1
+
 
 class TeleopError(EthdError):
     """ethd teleop cannot run (no terminal, bad scene)."""
@@ -75,12 +78,15 @@ class TeleopNode:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
 
         from ethd_msgs.msg import ControllerState, FingerTruth
         from ethd_ros.qos import stream_qos
         from ethd_ros.wire import subscribe
         from ethd_tools.param_client import ParamClient
-        rclpy.init()
+        # the signals are this process's (Ctrl-C, SIGTERM, SIGHUP: see run), not rclpy's: its
+        # handler would shut the context down under the spin thread
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
         ns = namespace or None
         self.node = rclpy.create_node('ethd_teleop', namespace=ns)
         self._param_node = rclpy.create_node('ethd_teleop_params', namespace=ns)
@@ -102,13 +108,20 @@ class TeleopNode:
                   lambda m: setattr(self, 'state', m), stream_qos(), local=False)
         self._exec = SingleThreadedExecutor()
         self._exec.add_node(self.node)
-        self._spin = threading.Thread(target=self._spin_loop, daemon=True)
+        self._stop = threading.Event()
+        self._spin = threading.Thread(target=self._spin_loop, name='ethd_teleop_spin')
         self._spin.start()
 
     def _spin_loop(self) -> None:
+        """Spin until :meth:`close`; short waits, so that close can join this thread.
+
+        A thread still inside rclpy's C++ when the interpreter exits is torn down by it:
+        ``terminate called without an active exception``, SIGABRT.
+        """
         try:
-            self._exec.spin()
-        except Exception:  # noqa: BLE001 - the context went down at exit
+            while not self._stop.is_set() and self.node.context.ok():
+                self._exec.spin_once(timeout_sec=SPIN_SLICE)
+        except Exception:  # noqa: BLE001 - the context went down under a callback
             pass
 
     def send(self, x: float, y: float) -> None:
@@ -120,9 +133,12 @@ class TeleopNode:
         self.pub.publish(msg)
 
     def close(self) -> None:
-        """Stop spinning, destroy the nodes, shut rclpy down."""
+        """Stop and join the spin thread, then destroy the nodes and shut rclpy down."""
         import rclpy
+        self._stop.set()
+        self._spin.join(timeout=5.0)
         self._exec.shutdown(timeout_sec=1.0)
+        self._param_exec.shutdown(timeout_sec=1.0)
         self.node.destroy_node()
         self._param_node.destroy_node()
         rclpy.try_shutdown()
@@ -196,8 +212,9 @@ def run(step: float, push: float, controller: str, namespace: str,
                         changed = goal.toggle_push(scene, push)
                         note = 'push' if goal.pushed_from else 'release'
                     else:
-                        goal.move(key, step)
                         changed, note = True, key
+                        if goal.move(key, step):
+                            note = f'{key}: stopped at the workspace edge ({_workspace()})'
                 now = time.monotonic()
                 if goal is not None and (changed or now - last_sent > 1.0):
                     ros.send(goal.x, goal.y)
@@ -208,6 +225,13 @@ def run(step: float, push: float, controller: str, namespace: str,
         return 0
     finally:
         ros.close()
+
+
+def _workspace() -> str:
+    """The workspace's bounds in words (mm)."""
+    from ethd_device.device import WORKSPACE_X, WORKSPACE_Y
+    (x0, x1), (y0, y1) = WORKSPACE_X, WORKSPACE_Y
+    return f'x {x0 * 1e3:g}..{x1 * 1e3:g} mm, y {y0 * 1e3:g}..{y1 * 1e3:g} mm'
 
 
 def _exit_on_signal(signum: int, _frame: Any) -> None:

@@ -3,7 +3,9 @@ What ``ethd teleop``'s keys do to the finger target (pure: no rclpy, no terminal
 
 Arrows move the goal by a step (right: +x, towards the paper's wall; up: +y); the push key
 (space) moves it to ``push`` m beyond the nearest object's surface along its normal, and back
-to where it was on the next press; ``m`` flips the control mode, ``q`` quits.
+to where it was on the next press; ``m`` flips the control mode, ``q`` quits. The goal stays
+in the device's workspace (``ethd_device.device.WORKSPACE_X`` / ``WORKSPACE_Y``, the bounds
+the sim refuses targets outside of): a move or push beyond it stops at its edge.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from ethd_device.device import WORKSPACE_X, WORKSPACE_Y
 from ethd_virtual_env.scene import Scene
 
 #: Escape sequences of the arrow keys (normal and application cursor mode) -> key names.
@@ -39,6 +42,12 @@ def parse_keys(data: bytes) -> list[str]:
     return keys
 
 
+def clamp_to_workspace(x: float, y: float) -> tuple[float, float]:
+    """(x, y) moved onto the workspace's edge if it is outside (m, base frame)."""
+    (x0, x1), (y0, y1) = WORKSPACE_X, WORKSPACE_Y
+    return min(max(x, x0), x1), min(max(y, y0), y1)
+
+
 def other_mode(mode: str) -> str:
     """The control mode ``m`` switches to."""
     return MODES[1] if mode == MODES[0] else MODES[0]
@@ -52,12 +61,17 @@ class Goal:
     y: float
     pushed_from: tuple[float, float] | None = None
 
-    def move(self, key: str, step: float) -> None:
-        """An arrow: move by ``step`` m (ends a push)."""
+    def move(self, key: str, step: float) -> bool:
+        """
+        An arrow: move by ``step`` m (ends a push), at most to the workspace's edge.
+
+        :return: True when the edge stopped the move (the goal is on it).
+        """
         dx, dy = MOVES[key]
         self.pushed_from = None
-        self.x += dx * step
-        self.y += dy * step
+        want = (self.x + dx * step, self.y + dy * step)
+        self.x, self.y = clamp_to_workspace(*want)
+        return (self.x, self.y) != want
 
     def toggle_push(self, scene: Scene, push: float) -> bool:
         """
@@ -74,5 +88,5 @@ class Goal:
             return False
         self.pushed_from = (self.x, self.y)
         # the closest surface point, then ``push`` on into the object (its normal points in)
-        self.x, self.y = c.cx + c.nx * push, c.cy + c.ny * push
+        self.x, self.y = clamp_to_workspace(c.cx + c.nx * push, c.cy + c.ny * push)
         return True
