@@ -170,3 +170,16 @@ def test_out_on_a_read_only_directory_is_one_line(tmp_path):
     proc = _sweep('finger.radius=0.005', '--law', 'switch', '--set', 'duration=0.2',
                   '--out', str(target))
     assert str(target) in _one_error_line(proc)
+
+
+@pytest.mark.parametrize('named, mine', [('zwidth', 'zwidth.md'),
+                                         ('radius_estimate', 'radius_study.md')])
+def test_named_studies_do_not_overwrite_a_users_own_files(tmp_path, named, mine):
+    out = tmp_path / 'mine'
+    out.mkdir()
+    (out / mine).write_text('my notes\n')
+    line = _one_error_line(_sweep('--named', named, '--out', str(out)))
+    assert '.ethd-run' in line and mine in line, line
+    assert (out / mine).read_text() == 'my notes\n'
+    line = _one_error_line(_sweep('--named', named, '--workers', '0', '--out', str(out)))
+    assert '--workers 0' in line, line
