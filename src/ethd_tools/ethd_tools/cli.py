@@ -106,7 +106,8 @@ def _cmd_up(args: argparse.Namespace) -> int:
         d = up(args.scenario or 'interactive', Path(args.out), timing, args.set, args.storage,
                namespace=args.namespace, deployment=args.deployment, interactive=True)
         print(f'interactive session stopped: bag in {d / "bag"}')
-        return 0
+        # Ctrl-C is how a session ends (0); SIGTERM stopped it from outside (143)
+        return 0 if _stopped_by['signal'] == signal.SIGINT else 128 + _stopped_by['signal']
     if not args.scenario:
         print('ethd up: give a SCENARIO (or --interactive)', file=sys.stderr)
         return 2
