@@ -300,11 +300,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     try:
         with tqdm(total=n, desc=f'sweep {spec.name}', unit='run') as bar:
             results = run_sweep(spec, workers=workers, progress=bar.update)
-    except SweepInterrupted as exc:
+    except SweepInterrupted as exc:  # the workers are gone; keep what is finished
+        what = 'nothing written'
         if exc.results:
             md, png = write_sweep(spec, exc.results, out, note=f'Interrupted: {exc}.')
-            print(f'ethd sweep: interrupted, {exc}: wrote {md} and {png}', file=sys.stderr)
-        raise
+            what = f'wrote {md} and {png}'
+        print(f'ethd sweep: interrupted, {exc}: {what}', file=sys.stderr)
+        return 128 + _stopped_by['signal']
     md, png = write_sweep(spec, results, out)
     print(md.read_text())
     print(f'wrote {md} and {png}')

@@ -21,8 +21,8 @@ import time
 import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
-N = 40
-#: 40 short runs (1 s simulated each) of one law: a few seconds per worker, stopped early
+N = 600
+#: 600 short runs (1 s simulated each) of one law, stopped after the first few
 GRID = 'finger.radius=' + ','.join(f'{0.005 + i * 1e-5:.5f}' for i in range(N))
 
 
@@ -102,6 +102,9 @@ def test_a_signal_stops_parent_and_workers_and_keeps_the_finished_runs(tmp_path,
     assert m, md
     rows = [ln for ln in md.splitlines() if ln.startswith('| switch |')]
     assert len(rows) == int(m.group(1)) >= 2, md
+    said = [ln for ln in text.splitlines() if ln.startswith('ethd sweep: ')]
+    assert said == [f'ethd sweep: interrupted, {m.group(1)} of {N} runs finished: wrote '
+                    f'{out / "sweep.md"} and {out / "sweep.png"}'], text
     stdout = (tmp_path / 'stdout').read_text()
     assert stdout.startswith(f'sweep {GRID.split("=")[0]}: {N} runs on 2 workers: about '), \
         stdout
