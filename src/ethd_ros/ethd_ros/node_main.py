@@ -144,7 +144,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
     sys.unraisablehook = _quiet_teardown_hook(sys.unraisablehook)
     try:
         try:
-            stop = init_with_stop_flag(args)
+            stop = init_with_stop_flag(args, raise_until_armed=True)
         except RuntimeError as exc:  # rcl's argument parsing: a bad or missing params file
             raise EthdError(f'bad ROS arguments ({str(exc).splitlines()[0]}): check the '
                             '--params-file path and its YAML') from None
@@ -157,6 +157,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         for node in nodes:
             executor.add_node(node)
         tune_process(nodes[0].get_logger().info)
+        stop['armed'] = 1  # from here on a signal only ends the spin loop
         profile = os.environ.get(PROFILE_ENV)
         if profile:
             import cProfile
@@ -200,18 +201,25 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         sys.exit(code)
 
 
-def init_with_stop_flag(args: list[str] | None) -> dict[str, int | None]:
+def init_with_stop_flag(args: list[str] | None,
+                        raise_until_armed: bool = False) -> dict[str, int | None]:
     """
     ``rclpy.init`` for processes that stop on SIGINT/SIGTERM themselves (nodes, recorder, player).
 
     rclpy's own handlers are replaced by ones that only set ``flag['signal']``: the tool's loop
     checks it, then closes its files properly.
+
+    :param raise_until_armed: until ``flag['armed']`` is set (the spin loop starts), a signal
+        raises KeyboardInterrupt instead, so that a start-up that waits (a device that does not
+        answer) still ends on Ctrl-C; no callback runs before then.
     """
     from rclpy.signals import SignalHandlerOptions
-    flag: dict[str, int | None] = {'signal': None}
+    flag: dict[str, int | None] = {'signal': None, 'armed': None if raise_until_armed else 1}
 
     def on_signal(signum: int, _frame: object) -> None:
         flag['signal'] = signum
+        if flag['armed'] is None:
+            raise KeyboardInterrupt
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
