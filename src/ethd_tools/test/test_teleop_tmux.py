@@ -169,15 +169,15 @@ def _teleop_pid() -> int:
     raise AssertionError('no teleop process under the tmux pane')
 
 
-@pytest.mark.parametrize('how', ['q', 'SIGTERM', 'SIGHUP'])
+@pytest.mark.parametrize('how', ['q', 'C-c', 'SIGTERM', 'SIGHUP'])
 def test_teleop_without_a_graph_quits_cleanly(tmp_path, how):
-    """Key q / SIGTERM / SIGHUP: exit 0 / 143 / 129, never SIGABRT (134, 'terminate called')."""
-    want = {'q': 0, 'SIGTERM': 143, 'SIGHUP': 129}[how]
+    """Key q or Ctrl-C / SIGTERM / SIGHUP: exit 0 / 143 / 129, never SIGABRT (134)."""
+    want = {'q': 0, 'C-c': 0, 'SIGTERM': 143, 'SIGHUP': 129}[how]
     try:
         for trial in range(3):
             err, rc = _alone(tmp_path, trial)
-            if how == 'q':
-                _tmux('send-keys', '-t', SESSION, 'q')
+            if how in ('q', 'C-c'):
+                _tmux('send-keys', '-t', SESSION, how)
             else:
                 os.kill(_teleop_pid(), getattr(signal, how))
             assert _session_gone(10.0), _screen()
