@@ -1,9 +1,11 @@
-# The README's two commands: `make run` (main job) and `make test` (test suite).
+# The README's two commands: `make run` (main job) and `make test` (test suite, then the docs).
 SHELL := /bin/bash
 OUT ?= results
+# where `make docs` builds the site (not committed)
+SITE ?= site
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run run-2d test lint bench bench-realtime bags clean
+.PHONY: setup run run-2d test docs docs-figures lint bench bench-realtime bags clean
 
 setup:
 	@bash scripts/setup.sh
@@ -24,15 +26,29 @@ run: setup
 run-2d: setup
 	@$(ENV) python -m ethd_tools.cli experiment --group 2d --out $(OUT)/contact2d --compare-headless
 
-# the graph test files each in a pytest process of their own: its own ROS domain (conftest.py)
-# and a fresh rclpy, so that no file's processes or DDS state reach the next one
-test: setup
+# the docs first (a broken link or a reference to a removed parameter fails), then the graph
+# test files each in a pytest process of their own: its own ROS domain (conftest.py) and a fresh
+# rclpy, so that no file's processes or DDS state reach the next one
+test: setup docs
 	@$(ENV) ruff check . && python -m pytest -q --ignore=src/ethd_tools/test && \
 	runs=$$(mktemp -d) && python -m ethd_tools.cli experiment --headless --all --out "$$runs" \
 	  > /dev/null && \
 	fail=0; for f in src/ethd_tools/test/test_*.py; do \
 	  ETHD_TEST_PAPER_RUNS="$$runs" python -m pytest -q "$$f" || fail=1; done; \
 	rm -rf "$$runs"; exit $$fail
+
+# the documentation site into SITE (site/), warnings as errors; its Reference pages are
+# generated from the code on every build (scripts/gen_reference.py, via scripts/mkdocs_hooks.py)
+docs: setup
+	@$(ENV) NO_MKDOCS_2_WARNING=1 mkdocs build --strict --quiet --site-dir "$(abspath $(SITE))" && \
+	echo "docs: built $(SITE)/index.html"
+
+# the paper-layout figures in docs/figures/ from the sample bags (the figures `make run` writes
+# per scenario, and its comparison.png)
+docs-figures: setup
+	@$(ENV) tmp=$$(mktemp -d) && python -m ethd_tools.cli analyze bags/fig*/bag --out "$$tmp" \
+	  > /dev/null && for d in "$$tmp"/fig*/; do cp "$$d/figure.png" "docs/figures/$$(basename "$$d").png"; \
+	done && cp "$$tmp/comparison.png" docs/figures/ && rm -rf "$$tmp" && ls docs/figures
 
 lint: setup
 	@$(ENV) ruff check .
@@ -48,4 +64,4 @@ bags: setup
 	@bash scripts/make_bags.sh
 
 clean:
-	rm -rf build install log
+	rm -rf build install log site

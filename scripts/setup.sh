@@ -31,7 +31,7 @@ for tool in cc c++ make git; do
   command -v "$tool" >/dev/null 2>&1 || die "'$tool' not found (Debian: apt-get install build-essential git)"
 done
 
-# --- optional system packages: Xvfb (the view's tests, a headless screen), Tk, tmux ---------
+# --- optional system packages: Xvfb (the view's tests, a headless screen), Tk, tmux, Chromium
 # Installed with apt-get only when missing, and only as root (or with password-less sudo); a
 # machine without them still builds and runs everything else (the view's tests then skip).
 apt_install() {  # apt_install PKG...: quiet, idempotent; 1 if it cannot be done here
@@ -60,6 +60,14 @@ fi
 if [ ${#view_pkgs[@]} -gt 0 ] && ! apt_install "${view_pkgs[@]}"; then
   say "note: could not install ${view_pkgs[*]} (needs apt-get and root or sudo); 'ethd view' needs a display and Tk, the teleop test tmux; their tests will be skipped"
 fi
+# Chromium: the docs test opens the built site in headless Chromium (skipped without it); apart
+# from the list above, so that a system without a 'chromium' package still gets Xvfb and Tk,
+# and tried once (log/.ethd-no-chromium remembers a failed try: delete it to try again)
+no_chromium="$root/log/.ethd-no-chromium"
+if [ ! -x /usr/bin/chromium ] && [ ! -f "$no_chromium" ] && ! apt_install chromium; then
+  mkdir -p "$root/log" && touch "$no_chromium"
+  say "note: could not install chromium (needs apt-get, root or sudo, and Debian's chromium package); the docs test's browser check will be skipped"
+fi
 "$python_bin" -c 'import tkinter' 2>/dev/null \
   || say "note: $python_bin has no tkinter: 'ethd view' will not open a window (Debian: apt-get install python3-tk)"
 
@@ -70,7 +78,7 @@ if [ ! -x "$venv/bin/python" ]; then
   "$python_bin" -m venv "$venv"
 fi
 if [ ! -f "$stamp_pip" ] || [ requirements.txt -nt "$stamp_pip" ] || [ constraints.txt -nt "$stamp_pip" ]; then
-  say "installing pinned requirements (ROS 2 Jazzy wheels, numpy, filterpy, rosbags, ...)"
+  say "installing pinned requirements (ROS 2 Jazzy wheels, numpy, filterpy, rosbags, mkdocs, ...)"
   mkdir -p "$root/log"
   if ! "$venv/bin/python" -m pip install --disable-pip-version-check -r requirements.txt -c constraints.txt \
         >"$root/log/ethd-pip.log" 2>&1; then
