@@ -17,6 +17,8 @@ theme:
     - search.highlight
 plugins:
   - search
+extra_css:
+  - stylesheets/extra.css
 hooks:
   - scripts/mkdocs_hooks.py
 markdown_extensions:
