@@ -44,11 +44,14 @@ docs: setup
 	echo "docs: built $(SITE)/index.html"
 
 # the paper-layout figures in docs/figures/ from the sample bags (the figures `make run` writes
-# per scenario, and its comparison.png)
+# per scenario, and its comparison.png), and a screenshot of `ethd view` replaying one (Xvfb)
 docs-figures: setup
 	@$(ENV) tmp=$$(mktemp -d) && python -m ethd_tools.cli analyze bags/fig*/bag --out "$$tmp" \
 	  > /dev/null && for d in "$$tmp"/fig*/; do cp "$$d/figure.png" "docs/figures/$$(basename "$$d").png"; \
-	done && cp "$$tmp/comparison.png" docs/figures/ && rm -rf "$$tmp" && ls docs/figures
+	done && cp "$$tmp/comparison.png" docs/figures/ && rm -rf "$$tmp" && \
+	xvfb-run -a -s "-screen 0 1400x900x24" python -m ethd_tools.cli view bags/fig12_smooth/bag \
+	  --screenshot docs/figures/view_fig12_smooth.png --screenshot-at 1.6 && \
+	rm -f docs/figures/view_fig12_smooth.png.json && ls docs/figures
 
 lint: setup
 	@$(ENV) ruff check .
