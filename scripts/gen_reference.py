@@ -43,8 +43,7 @@ _SKIP_TOPICS = {'/rosout', '/parameter_events'}
 #: module:function that builds and parses it
 _DELEGATES = {('bag', 'record'): 'ethd_tools.recorder:parse_args',
               ('bag', 'play'): 'ethd_tools.player:parse_args',
-              ('view', None): 'ethd_view.app:parse_args',
-              ('teleop', None): 'ethd_tools.teleop:main'}
+              ('view', None): 'ethd_view.app:parse_args'}
 
 
 # --- small helpers ---
@@ -157,8 +156,14 @@ def _introspect() -> list[dict[str, Any]]:
 
 
 def introspect() -> list[dict[str, Any]]:
-    """The nodes' endpoints, from a child process (its DDS participants end with it)."""
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+    """
+    The nodes' endpoints, from a child process (its DDS participants end with it).
+
+    Discovery is off there, so that the nodes built (a sim publishing ``/joint_states``, ...)
+    are never seen by a graph running on the same machine and ROS domain: a controller counts
+    its inputs' publishers and would refuse to control.
+    """
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='OFF', ROS_STATIC_PEERS='',
                RCUTILS_LOGGING_SEVERITY='ERROR')
     r = subprocess.run([sys.executable, __file__, '--introspect'], capture_output=True,
                        text=True, timeout=120, env=env)
@@ -349,18 +354,19 @@ def cli_page() -> str:
     lines += [f'| [`ethd {n}`](#ethd-{n}) | {_md(helps.get(n, ""))} |' for n in sub.choices]
     lines.append('')
     for name, p in sub.choices.items():
-        lines += [f'## `ethd {name}` {{#ethd-{name}}}', '', _md(helps.get(name, '')), '',
-                  '```text', _usage(p).replace('usage: ', ''), '```', '']
+        lines += [f'## `ethd {name}` {{#ethd-{name}}}', '', _md(helps.get(name, '')), '']
         delegated = [(k, v) for k, v in _DELEGATES.items() if k[0] == name]
-        if not delegated or any(k[1] is not None for k, _ in delegated):
-            lines += _options_table(p) + ['']
+        whole = [v for k, v in delegated if k[1] is None]  # the arguments are another parser's
+        if not whole:
+            lines += ['```text', _usage(p), '```', '', *_options_table(p), '']
         for (cmd, choice), target in delegated:
             dp = _capture_parser(target)
             title = f'ethd {cmd} {choice}' if choice else f'ethd {cmd}'
+            usage = _usage(dp)
+            usage = usage[len(dp.prog):].strip() if usage.startswith(dp.prog) else usage
             if choice:
                 lines += [f'### `{title}` {{#ethd-{cmd}-{choice}}}', '']
-            lines += ['```text', f'{title} ' + _usage(dp).split(' ', 1)[1]
-                      if ' ' in _usage(dp) else title, '```', '', *_options_table(dp), '']
+            lines += ['```text', f'{title} {usage}', '```', '', *_options_table(dp), '']
     return '\n'.join(lines)
 
 
