@@ -417,8 +417,20 @@ def scenario_keys() -> list[dict[str, Any]]:
         add_top(name, name)
     for key in sc.SENSOR_KEYS:
         add_top(f'sensors.{key}', f'sensor_{key}')
+    # a section's keys that are also its node's parameters (ethd_<section>): the parameter's
+    # description (with its unit) says more than the dataclass comment
+    node_docs: dict[str, dict[str, str]] = {}
+    for e in node_modules():
+        if e['package'].startswith('ethd_'):
+            specs = importlib.import_module(e['module']).PARAMS
+            node_docs[e['package'][5:]] = {q.name: q.description for q in specs}
     for section, cls in sc._SECTIONS.items():
-        notes = _field_comments(cls)
+        notes = dict(_field_comments(cls))
+        for name, desc in node_docs.get(section, {}).items():
+            if name in {f.name for f in fields(cls)}:
+                notes[name] = desc
+        if section == 'controller' and 'control_mode' in node_docs.get(section, {}):
+            notes['mode'] = node_docs[section]['control_mode']
         for f in fields(cls):
             if not f.init:
                 continue
@@ -433,6 +445,12 @@ def scenario_keys() -> list[dict[str, Any]]:
             add(f'{section}.{f.name}', '' if d is MISSING else d, notes.get(f.name, ''))
     for key in sc.RANGES:
         add(key)
+    for k in keys.values():
+        # a number (or list of numbers) without a range cannot be set from a scenario
+        d = k['default']
+        numeric = (isinstance(d, (int, float)) and not isinstance(d, bool)) or (
+            isinstance(d, tuple) and all(isinstance(v, (int, float)) for v in d))
+        k['settable'] = not (numeric and '.' in k['key'] and k['key'] not in sc.RANGES)
     return list(keys.values())
 
 
@@ -451,10 +469,19 @@ def scenarios_page() -> str:
              "dotted key and the range. A default shown empty is the scenario's to give (or "
              "the profile's).", '',
              '| key | default | range | note |', '|---|---|---|---|']
+    fixed = []
     for k in scenario_keys():
         d = k['default']
         dtext = _code(list(d) if isinstance(d, tuple) else d) if d != '' else ''
-        lines.append(f"| `{k['key']}` | {dtext} | {k['range']} | {_md(k['doc'])} |")
+        row = f"| `{k['key']}` | {dtext} | {k['range']} | {_md(k['doc'])} |"
+        (lines if k['settable'] else fixed).append(row)
+    if fixed:
+        lines += ['', '## Fixed in a scenario', '',
+                  'Fields of the sections that a scenario cannot set (a numeric field without a '
+                  'range in `RANGES`: setting one is an error, `cannot be set from a scenario`). '
+                  'Where the node has a parameter of that name, set it there '
+                  '([nodes](nodes.md)).', '', '| field | default | range | note |',
+                  '|---|---|---|---|', *fixed]
     lines += ['', '## Bundled scenarios', '',
               'The YAML files of `src/ethd_sim/config/` (the name to give `ethd experiment`, '
               "`ethd up`, or the sim's `scenario` parameter).", '',

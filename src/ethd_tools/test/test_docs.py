@@ -213,8 +213,10 @@ def test_every_scenario_key_in_reference(site):
         for f in fields(cls):
             default = (f.default if f.default is not MISSING else
                        f.default_factory() if f.default_factory is not MISSING else None)
-            if f.init and not is_dataclass(default):
-                keys.add(f'{section}.{f.name}')
+            numeric = (isinstance(default, (int, float)) and not isinstance(default, bool)) \
+                or isinstance(default, tuple)
+            if f.init and not is_dataclass(default) and not numeric:
+                keys.add(f'{section}.{f.name}')  # numbers: settable only with a range
     keys |= {f'sensors.{k}' for k in sc.SENSOR_KEYS}
     keys |= {k for k in sc._TOP if k not in sc._SECTIONS and k != 'sensors'}
     for key in sorted(keys):
