@@ -40,7 +40,7 @@ test: setup docs
 # the documentation site into SITE (site/), warnings as errors; its Reference pages are
 # generated from the code on every build (scripts/gen_reference.py, via scripts/mkdocs_hooks.py)
 docs: setup
-	@$(ENV) NO_MKDOCS_2_WARNING=1 mkdocs build --strict --quiet --site-dir "$(abspath $(SITE))" && \
+	@$(ENV) NO_MKDOCS_2_WARNING=1 mkdocs build --strict --site-dir "$(abspath $(SITE))" && \
 	echo "docs: built $(SITE)/index.html"
 
 # the paper-layout figures in docs/figures/ from the sample bags (the figures `make run` writes

@@ -252,9 +252,20 @@ def executables_page() -> str:
 
 
 # --- messages ---
-#: a field or constant line of a .msg file: type, name, '= value', '# comment'
-_FIELD = re.compile(r'^\s*([A-Za-z0-9_/]+(?:\[\d*\])?)\s+([A-Za-z0-9_]+)'
-                    r'(\s*=\s*[^#]+)?\s*(?:#\s*(.*))?$')
+def _msg_line(raw: str) -> tuple[str, str, str, str] | None:
+    """(type, name, '= value' or 'default value', comment) of a .msg line; None if none."""
+    body, _, comment = raw.partition('#')
+    body = body.strip()
+    if not body:
+        return None
+    typ, _, rest = body.partition(' ')
+    rest = rest.strip()
+    if '=' in rest.split(' ', 1)[0] or rest.split(' ', 1)[-1].lstrip().startswith('='):
+        name, _, value = rest.partition('=')
+        return typ, name.strip(), f'= {value.strip()}', comment.strip()
+    name, _, default = rest.partition(' ')
+    return typ, name.strip(), f'default {default.strip()}' if default.strip() else '', \
+        comment.strip()
 
 
 def message_files() -> list[Path]:
@@ -269,22 +280,24 @@ def messages_page() -> str:
     for path in message_files():
         pkg = path.parent.parent.name
         text = path.read_text()
-        head, rows = [], []
+        head: list[str] = []
+        rows: list[list[str]] = []
         for raw in text.splitlines():
             if not raw.strip():
                 continue
             if raw.lstrip().startswith('#'):
-                if not rows:
-                    head.append(raw.lstrip('# ').rstrip())
+                note = raw.strip().lstrip('#').strip()
+                if rows and raw[:1].isspace():  # an indented comment goes on with the field's
+                    rows[-1][3] = f'{rows[-1][3]} {note}'.strip()
+                elif not rows:
+                    head.append(note)
                 continue
-            m = _FIELD.match(raw)
-            if not m:
-                continue
-            typ, name, const, comment = m.groups()
-            value = f"= {const.split('=', 1)[1].strip()}" if const else ''
-            rows.append(f'| `{typ}` | `{name}` | {_md(value)} | {_md(comment or "")} |')
+            parsed = _msg_line(raw)
+            if parsed is not None:
+                rows.append(list(parsed))
+        rows_md = [f'| `{t}` | `{n}` | {_md(v)} | {_md(c)} |' for t, n, v, c in rows]
         lines += [f'## `{pkg}/msg/{path.stem}`', '', ' '.join(head), '',
-                  '| type | field / constant | value | meaning |', '|---|---|---|---|', *rows,
+                  '| type | field / constant | value | meaning |', '|---|---|---|---|', *rows_md,
                   '']
     return '\n'.join(lines)
 

@@ -81,7 +81,7 @@ def _page(site: Path, rel: str) -> _Page:
 def site(tmp_path_factory):
     out = tmp_path_factory.mktemp('site')
     env = dict(os.environ, NO_MKDOCS_2_WARNING='1')
-    r = subprocess.run([sys.executable, '-m', 'mkdocs', 'build', '--strict', '--quiet',
+    r = subprocess.run([sys.executable, '-m', 'mkdocs', 'build', '--strict',
                         '--config-file', str(ROOT / 'mkdocs.yml'), '--site-dir', str(out)],
                        cwd=ROOT, capture_output=True, text=True, timeout=600, env=env)
     assert r.returncode == 0, f'mkdocs build --strict failed:\n{r.stdout}\n{r.stderr}'
@@ -259,3 +259,22 @@ def test_pages_render_with_their_figure_in_chromium(site, tmp_path, page):
     assert colours > 200, f'{page}: only {colours} colours: no page rendered'
     assert _orange_pixels(png) > 200, f'{page}: the figure is not on the page'
     shutil.rmtree(tmp_path / 'profile', ignore_errors=True)
+
+
+def test_a_broken_link_fails_the_build(tmp_path):
+    """The site's settings (strict, validation) make a dangling link an error, not a warning."""
+    import yaml
+    cfg = yaml.safe_load((ROOT / 'mkdocs.yml').read_text())
+    docs = tmp_path / 'docs'
+    docs.mkdir()
+    (docs / 'index.md').write_text('# Home\n\nSee [the parameters](reference/nodes.md#gone).\n')
+    cfg.update(docs_dir=str(docs), site_dir=str(tmp_path / 'site'), nav=['index.md'])
+    cfg.pop('hooks', None)
+    cfg.pop('extra_css', None)
+    (tmp_path / 'mkdocs.yml').write_text(yaml.safe_dump(cfg))
+    r = subprocess.run([sys.executable, '-m', 'mkdocs', 'build', '--strict',
+                        '--config-file', str(tmp_path / 'mkdocs.yml')],
+                       capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, NO_MKDOCS_2_WARNING='1'))
+    assert r.returncode != 0, 'a link to a missing page built without an error'
+    assert 'reference/nodes.md' in r.stderr + r.stdout
