@@ -5,7 +5,7 @@ OUT ?= results
 SITE ?= site
 ENV := source scripts/env.sh &&
 
-.PHONY: setup run run-2d test docs docs-figures lint bench bench-realtime bags clean
+.PHONY: setup run run-2d test docs docs-figures lint bench bench-realtime sweeps soak-faults bags clean
 
 setup:
 	@bash scripts/setup.sh
@@ -61,6 +61,16 @@ bench: setup
 
 bench-realtime: setup
 	@$(ENV) python -m ethd_tools.cli bench --realtime
+
+# the sweeps not in `make run` (headless, both cores for a few minutes): the radius estimate
+# (figs 10-11 with R_f estimated) and the K_e x B_e stability map
+sweeps: setup
+	@$(ENV) python -m ethd_tools.cli sweep --named radius_estimate --out $(OUT)/radius_estimate && \
+	python -m ethd_tools.cli sweep --named zwidth --out $(OUT)/zwidth
+
+# the fault soak (real time, 10 minutes; an idle machine): OUT/soak_faults/soak_faults.{md,json,png}
+soak-faults: setup
+	@$(ENV) python -m ethd_tools.cli soak --faults --minutes 10 --out $(OUT)/soak_faults
 
 # regenerate the sample bags in bags/ from lockstep graph runs
 bags: setup
