@@ -192,20 +192,21 @@ def snapshot(fs: Any) -> FingerSnapshot:
         (float(fs.ring_position.x), float(fs.ring_position.y)))
 
 
-def local_model(cs: Any) -> LocalModel:
+def local_model(cs: Any, last: LocalModel | None = None) -> LocalModel:
     """
     The local model of a ContactState message.
 
+    :param last: the model in use: when the new one holds the same objects (the scene has not
+        changed near the finger), its scene is reused, not decoded again.
     :raises ConfigError: an object of an unknown type, values that do not fit it, non-finite
         numbers.
     """
+    objects = [(str(o.id), str(o.type), [float(v) for v in o.values]) for o in cs.objects]
     try:
         model = model_from_wire(
-            to_ns(cs.header.stamp) * 1e-9,
-            [(str(o.id), str(o.type), [float(v) for v in o.values]) for o in cs.objects],
-            float(cs.blend_radius), float(cs.reach), int(cs.scene_version),
-            float(cs.ramp_scale), float(cs.ramp_rate), float(cs.finger_radius),
-            float(cs.ring_radius))
+            to_ns(cs.header.stamp) * 1e-9, objects, float(cs.blend_radius), float(cs.reach),
+            int(cs.scene_version), float(cs.ramp_scale), float(cs.ramp_rate),
+            float(cs.finger_radius), float(cs.ring_radius), last)
     except KeyError as exc:
         raise ConfigError(f'local model: unknown shape type {exc}') from None
     for v in (model.reach, model.ramp_scale, model.ramp_rate, model.finger_radius,
@@ -343,7 +344,7 @@ class ControllerNode(Node):
             self._regressions += 1
             return False
         try:
-            self.world.model = local_model(msg)
+            self.world.model = local_model(msg, self.world.model)
         except (ConfigError, TypeError, ValueError, AttributeError) as exc:
             self._warn_input(f'ignoring a malformed local scene model (the last good one ages '
                              f'until stale): {exc}')

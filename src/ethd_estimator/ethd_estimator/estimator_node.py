@@ -1,8 +1,10 @@
 """
 The /ethd_estimator node: proximity scans (300 Hz) -> the finger's Kalman state, per scan.
 
-Subscribes ``ethd/proximity`` and ``joint_states`` (kept, not ticked on: the ring pose at each
-scan's sampling, by forward kinematics of the encoder angles). Publishes ``ethd/finger`` once
+Subscribes ``ethd/proximity`` and ``joint_states``: the latter polled, not ticked on
+(:class:`~ethd_ros.polled.PolledSubscription`: the joint states that came since the last scan
+are taken at each scan, and the one of the scan's sampling gives the ring pose by forward
+kinematics of the encoder angles; no wake-up per 1 kHz joint state). Publishes ``ethd/finger`` once
 per scan (300 Hz), stamped with the scan's delivery step (its sampling + ``sensor_latency``):
 the Kalman state predicted to that step and updated with the scan, with its covariance, the
 last measurement and the ring pose at the scan. The controller extrapolates it to each 1 kHz
@@ -10,9 +12,10 @@ tick (:func:`ethd_estimator.estimator.finger_at`): only the sim and the controll
 messages at 1 kHz (relative names: ``/ethd/...`` in the root namespace).
 
 Real time: a scan is fused as it comes, with the ring pose of the newest joint state at or
-before its sampling. Lockstep: a scan waits for the joint state of its sampling step (at most
-``lockstep_timeout`` s of wall time; then the newest before it is used), so that the state is
-the headless runner's exactly (:mod:`ethd_device.step_inputs`).
+before its sampling. Lockstep: a scan waits for the joint state of its sampling step (looked
+for again every millisecond, at most ``lockstep_timeout`` s of wall time; then the newest
+before it is used), so that the state is the headless runner's exactly
+(:mod:`ethd_device.step_inputs`).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 
 from ethd_device.device import CONTROL_RATE, DeviceParams
@@ -43,6 +47,7 @@ from ethd_estimator.estimator import (
 from ethd_msgs.msg import FingerState, ProximityScan
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
+from ethd_ros.polled import PolledSubscription, cdr_stamp
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import to_ns
@@ -51,6 +56,8 @@ from ethd_ros.ticks import TRIGGER_TOPIC, timing_params
 from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 
 METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.METHOD_CIRCLE_FIT}
+#: joint states kept for the taking between two scans (3-4 at 1 kHz and 300 Hz)
+JOINT_HISTORY = 50
 FRAME_IDS = {'base': FingerState.FRAME_BASE, 'ring': FingerState.FRAME_RING}
 D = EstimatorConfig()
 
@@ -115,17 +122,23 @@ class EstimatorNode(Node):
         self.seq = 0
         self.bad_scans = 0
         self._warn_scan = Throttled(self.get_logger().warning, 1.0)
-        self._joints: deque[tuple[int, tuple[float, float]]] = deque(maxlen=500)
+        # (stamp, raw CDR) of the joint states taken so far, decoded when a scan needs one
+        self._joints: deque[tuple[int, bytes]] = deque(maxlen=500)
         self._waiting: deque[tuple[Any, float]] = deque()  # lockstep: scans without their joints
+        self._retry: Any = None  # lockstep: the timer looking for a waiting scan's joints
         rate = p['rate']
         self._lag_ns = int(round(latency_ticks(p['sensor_latency'], rate) * 1e9 / rate))
         self._last_stamp = -1
         qos = stream_qos(self.lockstep)
-        subscribe(self, JointState, TRIGGER_TOPIC, self._on_joints, qos)
+        depth = QoSProfile(depth=JOINT_HISTORY, reliability=qos.reliability,
+                           durability=qos.durability)
+        self.joints = PolledSubscription(self, JointState, TRIGGER_TOPIC, depth)
         subscribe(self, ProximityScan, 'ethd/proximity', self._on_scan, qos)
-        if self.lockstep:
-            self.create_timer(0.05, self._flush_waiting)
-        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
+        self.announcer = ReadyAnnouncer(self, lambda: [*self.subscriptions, self.joints])
+
+    def close(self) -> None:
+        """Release the polled subscription."""
+        self.joints.destroy()
 
     def _apply(self, values: dict, changed: set[str]) -> None:
         # method and min_sensors: the Kalman state is kept, the next scan uses the new config
@@ -142,45 +155,57 @@ class EstimatorNode(Node):
                 f'{len(msg.angles)} angles (need >= 3, equal, finite)')
         return ok
 
-    def _on_joints(self, msg: Any) -> None:
-        q = valid_joints(msg)
-        if q is None:
-            return
-        stamp = to_ns(msg.header.stamp)
-        if self._joints and stamp <= self._joints[-1][0]:
-            return  # a re-sent or older step
-        self._joints.append((stamp, q))
-        while self._waiting and self._joints_at(to_ns(self._waiting[0][0].header.stamp)):
-            self._fuse(self._waiting.popleft()[0])
+    def _take_joints(self) -> None:
+        """The joint states that came since the last look, in stamp order (re-sends dropped)."""
+        for data in self.joints.take():
+            stamp = cdr_stamp(data)
+            if stamp is None or (self._joints and stamp <= self._joints[-1][0]):
+                continue
+            self._joints.append((stamp, data))
 
     def _on_scan(self, msg: Any) -> None:
         if not self._valid_scan(msg):
             return
+        self._take_joints()
         if self.lockstep and (self._waiting or not self._joints_at(to_ns(msg.header.stamp))):
             self._waiting.append((msg, time.monotonic()))
+            if self._retry is None:
+                self._retry = self.create_timer(0.001, self._flush_waiting)
             return
         self._fuse(msg)
 
     def _flush_waiting(self) -> None:
-        """Lockstep: a scan whose joint state never came is fused after the timeout."""
+        """Lockstep: fuse the waiting scans whose joint state came (or timed out)."""
+        self._take_joints()
         timeout = self.params['lockstep_timeout']
-        while self._waiting and time.monotonic() - self._waiting[0][1] >= timeout:
-            msg = self._waiting.popleft()[0]
-            self._warn_scan(f'no joint state at the sampling of scan seq {msg.seq}: fused with '
-                            'the newest before it')
-            self._fuse(msg)
+        while self._waiting:
+            msg, since = self._waiting[0]
+            if not self._joints_at(to_ns(msg.header.stamp)):
+                if time.monotonic() - since < timeout:
+                    return
+                self._warn_scan(f'no joint state at the sampling of scan seq {msg.seq}: '
+                                'fused with the newest before it')
+            self._fuse(self._waiting.popleft()[0])
+        self.destroy_timer(self._retry)
+        self._retry = None
 
     def _joints_at(self, stamp: int) -> bool:
         return bool(self._joints) and self._joints[-1][0] >= stamp
 
     def _ring_at_stamp(self, stamp: int) -> tuple[float, float]:
-        """Ring pose from the newest joint state at or before ``stamp`` (else the oldest)."""
-        best = None
-        for s, q in reversed(self._joints):
-            best = q
-            if s <= stamp:
-                break
-        return ring_position(self.geometry, best) if best is not None else (math.nan, math.nan)
+        """Ring pose from the newest valid joint state at or before ``stamp`` (else the oldest)."""
+        joints = self._joints
+        i = len(joints) - 1
+        while i > 0 and joints[i][0] > stamp:  # by the stamps alone: one message decoded
+            i -= 1
+        for j in [*range(i, -1, -1), *range(i + 1, len(joints))]:
+            try:
+                q = valid_joints(self.joints.decode(joints[j][1]))
+            except Exception:  # noqa: BLE001 - rosbags raises several types for bad CDR
+                q = None
+            if q is not None:
+                return ring_position(self.geometry, q)
+        return (math.nan, math.nan)
 
     # --- the state, per scan ------------------------------------------------------------------
     def _fuse(self, msg: Any) -> None:

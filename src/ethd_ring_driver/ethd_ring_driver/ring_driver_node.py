@@ -67,7 +67,8 @@ class RingDriverNode(Node):
         self.pub = WirePublisher(self, ProximityScan, 'ethd/proximity', self.lockstep)
         self.seq = 0
         self.backend: RingBackend = backend_class(p['backend'])(self, p, self._publish)
-        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
+        extra = getattr(self.backend, 'subscriptions', lambda: [])
+        self.announcer = ReadyAnnouncer(self, lambda: [*self.subscriptions, *extra()])
         self.get_logger().info(f"backend {p['backend']}, timing {p['timing']}")
 
     def _publish(self, stamp_ns: int, counts: Sequence[int]) -> None:

@@ -1,7 +1,9 @@
 """
 The ETHD recorder (``ros2 run ethd_tools record``, ``ethd bag record``): topics -> rosbag2.
 
-Subscribes (raw: the serialized bytes as received, no decode/re-encode) to the chosen topics,
+Subscribes (raw: the serialized bytes as received, no decode/re-encode; polled every
+:data:`POLL_PERIOD` s, not a callback per message: each message keeps the time DDS received it)
+to the chosen topics,
 by default every ``ethd/*`` topic and ``joint_states`` of its own namespace (``/ethd/*`` and
 ``/joint_states`` in the root namespace; ``-r __ns:=/left``: ``/left/ethd/*``, ...) and the global
 ``/clock``, as they appear, and writes
@@ -25,7 +27,10 @@ from typing import Any
 
 from ethd_bag.bag_split import SplitBagWriter
 from ethd_bag.schema import CLOCK, JOINT_STATES, NAMESPACE_KEY, TOPICS, resolve
+from ethd_ros.polled import PolledSubscription
 
+#: s between two takes of what came (a 1 kHz topic: 10 messages; the queues hold 1000)
+POLL_PERIOD = 0.01
 #: Recorded by default (relative names: in the recorder's namespace), and every ethd/* topic.
 DEFAULT_TOPICS = (JOINT_STATES.name, CLOCK[0])
 DEFAULT_PREFIX = 'ethd/'
@@ -153,7 +158,8 @@ class Recorder:
         self.stats: dict[str, TopicStats] = {}
         self.explicit = [resolve(t, ns) for t in args.topics or []]
         self.last_msg_wall = time.monotonic()
-        self._subs: dict[str, Any] = {}
+        self._subs: dict[str, PolledSubscription] = {}
+        self._handlers: dict[str, Any] = {}
         self._ready_pub = None
         self.last_header_ns = 0
         # the project's own topics can be subscribed before anyone publishes them
@@ -208,7 +214,17 @@ class Recorder:
                 st.seq.add(header_seq(data))
             self.last_msg_wall = time.monotonic()
 
-        self._subs[topic] = self.node.create_subscription(cls, topic, on_msg, self.qos, raw=True)
+        self._subs[topic] = PolledSubscription(self.node, cls, topic, self.qos)
+        self._handlers[topic] = on_msg
+
+    def poll(self) -> int:
+        """Write everything that came since the last poll, in reception order; how many."""
+        got = [(info.get('received_timestamp') or 0, topic, data, info)
+               for topic, sub in self._subs.items() for data, info in sub.take_with_info()]
+        got.sort(key=lambda m: m[0])
+        for _, topic, data, info in got:
+            self._handlers[topic](data, info)
+        return len(got)
 
     def check_ready(self) -> None:
         """Announce readiness once every ``--wait-topics`` topic has a matched publisher."""
@@ -226,8 +242,11 @@ class Recorder:
             self.node.get_logger().info(f'all {len(self.wait_topics)} topics matched')
 
     def close(self) -> None:
-        """Close the bag; print the summary."""
+        """Close the bag; print the summary; release the subscriptions."""
         self.bag.close()
+        for sub in self._subs.values():
+            sub.destroy()
+        self._subs.clear()
         print(f'recorded {self.bag.path}:')
         for topic in sorted(self.stats):
             s = self.stats[topic]
@@ -268,13 +287,16 @@ def main(argv: list[str] | None = None) -> int:
                 node.get_logger().warning(f'--nice {args.nice} refused ({exc})')
         node.create_timer(0.5, rec.discover)
         node.create_timer(0.05, rec.check_ready)
+        node.create_timer(POLL_PERIOD, rec.poll)
         node.get_logger().info(f'recording to {args.output}')
         while stop['signal'] is None:
             ex.spin_once(timeout_sec=0.1)
         end = time.monotonic() + max(args.drain, 0.0)
         rec.last_msg_wall = time.monotonic()
         while time.monotonic() < end and time.monotonic() - rec.last_msg_wall < 0.2:
-            ex.spin_once(timeout_sec=0.02)
+            if not rec.poll():
+                time.sleep(0.01)
+        rec.poll()
         rec.close()
         return 0
     finally:

@@ -82,17 +82,29 @@ def build_model(scene: Scene, stamp: float, finger: tuple[float, float],
 
 def model_from_wire(stamp: float, objects: list[tuple[str, str, list[float]]],
                     blend_radius: float, reach: float, version: int, ramp_scale: float,
-                    ramp_rate: float, finger_radius: float, ring_radius: float) -> LocalModel:
+                    ramp_rate: float, finger_radius: float, ring_radius: float,
+                    last: LocalModel | None = None) -> LocalModel:
     """
     A model from a ContactState's fields.
 
     :param objects: (id, type, values) of each object.
+    :param last: a model whose scene is reused when it holds exactly these objects.
     :raises KeyError: an unknown shape type.
     :raises ConfigError: values that do not fit the shape, or a bad blend radius.
     """
-    shapes = [get_shape(kind).from_values(oid, values) for oid, kind, values in objects]
-    return LocalModel(stamp, Scene(shapes, blend_radius), reach, version, ramp_scale, ramp_rate,
-                      finger_radius, ring_radius)
+    if last is not None and last.scene.blend_radius == blend_radius and \
+            _wire(last.scene) == objects:
+        scene = last.scene
+    else:
+        shapes = [get_shape(kind).from_values(oid, values) for oid, kind, values in objects]
+        scene = Scene(shapes, blend_radius)
+    return LocalModel(stamp, scene, reach, version, ramp_scale, ramp_rate, finger_radius,
+                      ring_radius)
+
+
+def _wire(scene: Scene) -> list[tuple[str, str, list[float]]]:
+    """A scene's objects as (id, type, values), as :func:`model_from_wire` takes them."""
+    return [(o.id, o.type_name, o.to_values()) for o in scene.objects]
 
 
 def no_model_contacts() -> tuple[Contact, Contact]:

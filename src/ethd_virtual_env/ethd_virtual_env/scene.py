@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, fields
+from functools import cache
 import math
 import os
 from pathlib import Path
@@ -139,7 +140,7 @@ class Shape:
         :raises ConfigError: the count of numbers does not match the shape's fields, or one
             is not finite.
         """
-        hints = get_type_hints(cls)
+        hints = _hints(cls)
         args: list[Any] = []
         i = 0
         vals = [float(v) for v in values]
@@ -180,6 +181,12 @@ class Shape:
 
 #: kept for code that types objects by the old name
 SceneObject = Shape
+
+
+@cache
+def _hints(cls: type) -> dict[str, Any]:
+    """A shape class's field types (resolved once: the controller decodes models at 300 Hz)."""
+    return get_type_hints(cls)
 
 S = TypeVar('S', bound=type[Shape])
 _SHAPES: dict[str, type[Shape]] = {}

@@ -2,7 +2,8 @@
 The /ethd_virtual_env node: the scene near the finger, for the controller's 1 kHz loop.
 
 Subscribes ``ethd/finger`` (the estimator's Kalman state, once per scan, with the ring pose at
-the scan) and ``ethd/controller_state`` (forces, for the markers only). Publishes
+the scan) and ``ethd/controller_state`` (forces, for the markers only: polled, taken when a
+marker is due, :class:`~ethd_ros.polled.PolledSubscription`). Publishes
 ``ethd/contact`` once per finger state, stamped like it, and at once on a scene change: the
 distances and normals of the finger's and the ring's avatars there, and the **local model**
 the controller evaluates at each tick (:mod:`ethd_virtual_env.local_model`): the scene's
@@ -25,6 +26,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from visualization_msgs.msg import MarkerArray
 
 from ethd_device.device import RING_RADIUS
@@ -32,6 +34,7 @@ from ethd_device.paths import package_data
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
 from ethd_ros.node_main import run_node
 from ethd_ros.params import NodeParams, Param
+from ethd_ros.polled import PolledSubscription, cdr_stamp
 from ethd_ros.qos import marker_qos, stream_qos
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.stamps import from_ns, to_ns
@@ -40,6 +43,9 @@ from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 from ethd_virtual_env.local_model import DEFAULT_REACH, REACH_RANGE, LocalModel, build_model
 from ethd_virtual_env.markers import state_markers
 from ethd_virtual_env.scene import Scene, load_scene, ramp_contact
+
+#: controller states kept for the taking between two finger states (3-4 at 1 kHz and 300 Hz)
+STATE_HISTORY = 20
 
 
 def default_scene_file() -> str:
@@ -88,13 +94,18 @@ class VirtualEnvNode(Node):
         self.version = 0
         self._last: tuple[int, tuple[float, float], tuple[float, float]] | None = None
         self._marker_due: tuple[int, tuple[float, float], tuple[float, float]] | None = None
+        self.states: PolledSubscription | None = None
         if p['marker_rate'] > 0:
             self.pub_markers = self.create_publisher(MarkerArray, 'ethd/markers', marker_qos())
-            subscribe(self, ControllerState, 'ethd/controller_state', self._on_state, qos)
+            depth = QoSProfile(depth=STATE_HISTORY, reliability=qos.reliability,
+                               durability=qos.durability)
+            self.states = PolledSubscription(self, ControllerState, 'ethd/controller_state',
+                                             depth)
         self._next_marker = 0
         self._ramp_start: int | None = None  # ns stamp the running scene change started at
         self._ramp_pending = False
-        self.announcer = ReadyAnnouncer(self, lambda: list(self.subscriptions))
+        self.announcer = ReadyAnnouncer(
+            self, lambda: [*self.subscriptions, *([self.states] if self.states else [])])
         blend = self.scene.blend_radius
         self.get_logger().info(f'scene: {len(self.scene.objects)} object(s) '
                                f"({', '.join(o.id for o in self.scene.objects)})"
@@ -118,17 +129,32 @@ class VirtualEnvNode(Node):
                 self._publish(*self._last)
 
     # --- inputs -------------------------------------------------------------------------------
-    def _on_state(self, msg: Any) -> None:
-        """Draw the markers of a due step with that step's forces: same data every run."""
+    def close(self) -> None:
+        """Release the polled subscription."""
+        if self.states is not None:
+            self.states.destroy()
+
+    def _draw_due_marker(self) -> None:
+        """Draw the due markers with their step's forces, once that step's state has come."""
         due = self._marker_due
-        if due is None or to_ns(msg.header.stamp) < due[0]:
+        if due is None or self.states is None:
             return
         stamp, ring, finger = due
-        self._marker_due = None
-        p = self.params
-        self.pub_markers.publish(state_markers(
-            self.scene, from_ns(stamp), ring, p['ring_radius'], finger, p['finger_radius'],
-            (msg.tracking_force.x, msg.tracking_force.y), (msg.env_force.x, msg.env_force.y)))
+        for data in self.states.take():
+            s = cdr_stamp(data)
+            if s is None or s < stamp:
+                continue
+            try:
+                msg = self.states.decode(data)
+            except Exception:  # noqa: BLE001 - rosbags raises several types for bad CDR
+                continue
+            self._marker_due = None
+            p = self.params
+            self.pub_markers.publish(state_markers(
+                self.scene, from_ns(stamp), ring, p['ring_radius'], finger, p['finger_radius'],
+                (msg.tracking_force.x, msg.tracking_force.y),
+                (msg.env_force.x, msg.env_force.y)))
+            return
 
     def _on_finger(self, fs: Any) -> None:
         stamp = to_ns(fs.header.stamp)
@@ -138,6 +164,8 @@ class VirtualEnvNode(Node):
             (math.nan, math.nan)
         ring = (fs.ring_position.x, fs.ring_position.y)
         self._last = (stamp, finger, ring)
+        if self._marker_due is not None:
+            self._draw_due_marker()   # the last one's: its step's state has come by now
         self._publish(stamp, finger, ring)
 
     # --- outputs ------------------------------------------------------------------------------
