@@ -18,8 +18,11 @@ or holding NaN/inf give zero torque with the reason in the state; the law resume
 when fresh data returns.
 
 Real time: a tick runs as soon as its joint state comes, with the newest finger state and
-model that have come; an input counts as old as the longer of its stamp's age and the time
-since it arrived (wall clock): a sender whose clock is ahead cannot make old data look fresh.
+model that have come. The joint state and the proximity measurement count as old as the
+longer of their stamp's age and the time since they arrived (wall clock): a sender whose clock
+is ahead cannot make old data look fresh. The finger state and the model are stale when they
+stop coming (``stale_timeout`` since the last one arrived); how old the finger's data is, is
+the measurement age's (``measurement_timeout``).
 Lockstep: tick k waits for the finger state stamped k when a scan is delivered at k, and for
 the model stamped k - 1 when one was made then (:mod:`ethd_ros.ticks`), at most
 ``lockstep_timeout`` s of wall time. Outputs carry the stamp of the step's joint state. A stamp
@@ -435,6 +438,19 @@ def _older(stamp_age: float, arrival_age: float | None) -> float:
     return max(stamp_age, arrival_age)
 
 
+def _since(stamp_age: float, arrival_age: float | None) -> float:
+    """
+    The age of a slow input (the finger state, the model): the time since it last came.
+
+    How old its data is, is the measurement age's to say (sampling -> now, with the sensing
+    path's latency); what stales the state or the model is that they stopped coming. A future
+    stamp stays visible (refused); in lockstep (no arrival times) the stamps say both.
+    """
+    if arrival_age is None or stamp_age < -SKEW_TOLERANCE:
+        return stamp_age
+    return arrival_age
+
+
 def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any, fs: Any,
                 cs: Any, arrived: dict[str, float] | None = None
                 ) -> tuple[WorldAt, ControlInputs]:
@@ -460,12 +476,12 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
         ring, ring_vel = nan2, nan2
     w = world.at(stamp * 1e-9, ring, ring_vel)
     fe = w.finger
-    finger_age = _older(_age(now, to_ns(fs.header.stamp) if fs is not None else None),
-                        arr('finger'))
+    f_stamp_age = _age(now, to_ns(fs.header.stamp) if fs is not None else None)
+    finger_age = _since(f_stamp_age, arr('finger'))
     if fs is not None and fe.valid:
         m_age = float(fs.measurement_age)
         if m_age >= -AGE_EPSILON:  # it has aged since the state; a skew does not make it < 0
-            m_age += max(finger_age, 0.0)
+            m_age += max(_older(f_stamp_age, arr('finger')), 0.0)
     else:
         m_age = math.inf
     inp = control_inputs(
@@ -473,7 +489,7 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
         joint_age=_older(_age(now, to_ns(js.header.stamp) if js is not None else None),
                          arr(TRIGGER)),
         finger_age=finger_age,
-        contact_age=_older(_age(now, to_ns(cs.header.stamp) if cs is not None else None),
+        contact_age=_since(_age(now, to_ns(cs.header.stamp) if cs is not None else None),
                            arr('contact')),
         measurement_age=m_age)
     if joints is not None and joints.reason:
