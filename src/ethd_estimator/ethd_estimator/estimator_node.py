@@ -56,6 +56,8 @@ from ethd_ros.ticks import TRIGGER_TOPIC, timing_params
 from ethd_ros.wire import M, WirePublisher, header, point, subscribe, vec
 
 METHOD_IDS = {'polygon': FingerState.METHOD_POLYGON, 'circle_fit': FingerState.METHOD_CIRCLE_FIT}
+#: s a lockstep scan looks for its step's joint state before it waits on a timer
+LOCKSTEP_JOINT_WAIT = 0.005
 #: joint states kept for the taking between two scans (3-4 at 1 kHz and 300 Hz)
 JOINT_HISTORY = 50
 FRAME_IDS = {'base': FingerState.FRAME_BASE, 'ring': FingerState.FRAME_RING}
@@ -167,7 +169,15 @@ class EstimatorNode(Node):
         if not self._valid_scan(msg):
             return
         self._take_joints()
-        if self.lockstep and (self._waiting or not self._joints_at(to_ns(msg.header.stamp))):
+        stamp = to_ns(msg.header.stamp)
+        if self.lockstep and not self._waiting and not self._joints_at(stamp):
+            # the sim sent the step's joint state before the truth this scan was taken from:
+            # it is landing in the polled queue now (no executor needed to take it)
+            end = time.monotonic() + LOCKSTEP_JOINT_WAIT
+            while not self._joints_at(stamp) and time.monotonic() < end:
+                time.sleep(2e-5)
+                self._take_joints()
+        if self.lockstep and (self._waiting or not self._joints_at(stamp)):
             self._waiting.append((msg, time.monotonic()))
             if self._retry is None:
                 self._retry = self.create_timer(0.001, self._flush_waiting)
