@@ -477,7 +477,7 @@ def scenarios_page() -> str:
              'defaults), `sensors`, and the checked range of every numeric key (`RANGES`; '
              'each element of a list value). Set any of them in a scenario file or with '
              '`--set KEY=VALUE` (dotted key, YAML value: '
-             "`--set finger.radius=0.009`, `--set 'controller.passivity_control=\"on\"'`). "
+             "`--set finger.radius=0.009`, `--set controller.passivity_control=true`). "
              'An unknown key, a wrong type or a value out of range is an error naming the '
              "dotted key and the range. A default shown empty is the scenario's to give (or "
              "the profile's).", '',

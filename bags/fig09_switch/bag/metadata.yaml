@@ -16,23 +16,23 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 1999000000
-    message_count: 14658
+    message_count: 11858
     path: bag_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   - duration:
-      nanoseconds: 2000000000
-    message_count: 14659
+      nanoseconds: 1999000000
+    message_count: 11857
     path: bag_1.mcap
     starting_time:
-      nanoseconds_since_epoch: 1999000000
+      nanoseconds_since_epoch: 2000000000
   - duration:
-      nanoseconds: 501000000
-    message_count: 3674
+      nanoseconds: 500000000
+    message_count: 2972
     path: bag_2.mcap
     starting_time:
-      nanoseconds_since_epoch: 3999000000
-  message_count: 32991
+      nanoseconds_since_epoch: 4000000000
+  message_count: 26687
   relative_file_paths:
   - bag_0.mcap
   - bag_1.mcap
@@ -61,21 +61,21 @@ rosbag2_bagfile_information:
       offered_qos_profiles: []
       serialization_format: cdr
       type: ethd_msgs/msg/FingerState
-      type_description_hash: RIHS01_ef837322e0ea56e16f6222525f25773e94ae0606ed03c7a553e9ae3bf5fb5b60
-    message_count: 4501
+      type_description_hash: RIHS01_b49fa8c950a83cb199600f53ab3b26c578ecc47831f38e5883b996df515e7fe2
+    message_count: 1351
   - topic_metadata:
       name: /ethd/contact
       offered_qos_profiles: []
       serialization_format: cdr
       type: ethd_msgs/msg/ContactState
-      type_description_hash: RIHS01_32b05e61abf9ce78e538a534e9a7e40a8bedad054e3d092ee6574f9f53392327
-    message_count: 4501
+      type_description_hash: RIHS01_2b77fad53201703aa14388717dd3deaab8e47788efb27962f5bef0622e503b3d
+    message_count: 1351
   - topic_metadata:
       name: /ethd/controller_state
       offered_qos_profiles: []
       serialization_format: cdr
       type: ethd_msgs/msg/ControllerState
-      type_description_hash: RIHS01_94654c3e727c5411277bba5a0de32971f62abcac5682616b97e435e9ccad67e1
+      type_description_hash: RIHS01_1a70af81fe78cf7ba31e30a662d9f302306c4ab7335ef8122426e507bc72e8b2
     message_count: 4501
   - topic_metadata:
       name: /ethd/joint_torques
@@ -104,5 +104,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: visualization_msgs/msg/MarkerArray
       type_description_hash: RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
-    message_count: 133
+    message_count: 129
   version: 9

@@ -32,7 +32,8 @@ sim's ground truth above 0.05 N; "F_e on" = |F_e| above 0.05 N):
   limit cycle shows here.
 - ``fe_over_steady_n``: peak |F_e| minus the median |F_e| of the steady-contact window: a peak
   of F_e above its steady value (about 0: none); NaN without such a window.
-- ``stale_ticks``: ticks the controller gave zero torque for stale or missing inputs.
+- ``stale_ticks``: ticks the controller gave zero torque for stale or missing inputs;
+  ``ticks_by_status``: the ticks of each status (OK, STALE, INVALID, TIMING).
 - ``unavailable``: metric -> why it is NaN (no such window in the run, or the ticks of the
   window lack a topic's sample: a real-time bag whose recorder missed messages). Only the
   samples present are used: no reduction over an empty window, so no numpy warnings.
@@ -45,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+from ethd_bag.schema import STATUS_NAMES
 from ethd_device.device import RING_RADIUS
 
 TOUCH_N = 0.05
@@ -189,6 +191,8 @@ def compute_metrics(cols: dict[str, np.ndarray]) -> dict[str, Any]:
     w = steady_window(cols)
     out['fe_over_steady_n'] = float(fe.max() - np.median(fe[w])) if w.any() else nan
     out['stale_ticks'] = int(np.sum(cols['status'] == 1))
+    out['ticks_by_status'] = {name: int(np.sum(cols['status'] == code))
+                              for code, name in STATUS_NAMES.items()}
     out['unavailable'] = _unavailable(out, cols, bool(len(on_idx)), bool(runs),
                                       bool(np.isfinite(gap).any()), bool(free.any()))
     return out

@@ -41,10 +41,20 @@ def sim_time(rec: Recording, span: float) -> float:
 
 
 def summary(metrics: dict[str, Any], timing: str, wall: float) -> str:
-    """The one-line summary of a run: simulated time, stale ticks, metrics not available."""
+    """
+    The one-line summary of a run: simulated time, the ticks by status, metrics not available.
+
+    Every status that is not OK is named with its count (stale, invalid, timing: each a tick of
+    zero torque), so that a run the controller refused in part cannot read as a clean one.
+    """
+    by = metrics.get('ticks_by_status')
+    if by:
+        ticks = f"{sum(by.values())} ticks, {by.get('OK', 0)} OK" + ''.join(
+            f', {n} {name.lower()}' for name, n in by.items() if name != 'OK' and n)
+    else:
+        ticks = f"{metrics['stale_ticks']} stale ticks"
     text = (f"{metrics['scenario']}: {timing}, {metrics['sim_time_s']:.2f} s simulated "
-            f"(ticks span {metrics['duration_s']:.2f} s), {metrics['stale_ticks']} stale "
-            f'ticks, in {wall:.1f} s')
+            f"(ticks span {metrics['duration_s']:.2f} s), {ticks}, in {wall:.1f} s")
     missing = metrics.get('unavailable') or {}
     if missing:
         text += f"; {len(missing)} metric(s) not available (see metrics.json 'unavailable')"

@@ -95,3 +95,6 @@ def test_summary_shows_scenario_time_and_stale_ticks():
     line = summary(m, 'realtime', 14.0)
     assert '4.50 s simulated' in line and '12 stale ticks' in line and '9.60 s' in line
     assert '1 metric(s) not available' in line
+    m['ticks_by_status'] = {'OK': 17000, 'STALE': 1, 'INVALID': 0, 'TIMING': 2890}
+    line = summary(m, 'realtime', 14.0)
+    assert '19891 ticks, 17000 OK, 1 stale, 2890 timing' in line   # every refusal named

@@ -48,7 +48,6 @@ from typing import NamedTuple
 from ethd_controller import laws
 from ethd_controller.control_law import ControlLaw, LawInputs, get_law, law_names
 from ethd_controller.passivity import (
-    PASSIVITY_CONTROL,
     VERDICT_IDLE,
     VERDICT_INVALID,
     PassivityObserver,
@@ -136,7 +135,7 @@ class ControllerParams:
     radius_max_residual: float = 3e-4           # m, the radius gate: largest RMS fit residual
     radius_filter_tau: float = 0.05             # s, low-pass of the radius estimate
     radius_confidence: float = 0.9              # confidence needed to use the estimate
-    passivity_control: str = 'off'              # Hannaford-Ryu passivity controller: off | on
+    passivity_control: bool = False             # Hannaford-Ryu passivity controller on
     passivity_damping_max: float = 20.0         # N.s/m, its damping limit
 
     def validated(self) -> ControllerParams:
@@ -196,9 +195,9 @@ class ControllerParams:
             if not ok:
                 raise ConfigError(f"{name}: expected a number in {'(' if open_lo else '['}"
                                   f'{lo:g}, {hi:g}], got {v!r}')
-        if self.passivity_control not in PASSIVITY_CONTROL:
-            raise ConfigError(f'passivity_control: must be one of {list(PASSIVITY_CONTROL)}, '
-                              f"got '{self.passivity_control}'")
+        if not isinstance(self.passivity_control, bool):
+            raise ConfigError(f'passivity_control: expected true or false, got '
+                              f'{self.passivity_control!r}')
         get_law(self.mode)().check(self)
         return self
 
@@ -328,7 +327,7 @@ class Controller:
         self._radius = RadiusEstimator(p.radius_gate(), p.dt)
         self._radius_state = _radius_idle(p)
         self._pressed = False
-        self._observer = PassivityObserver(p.dt, p.passivity_control == 'on',
+        self._observer = PassivityObserver(p.dt, p.passivity_control,
                                            p.passivity_damping_max)
         self._guard = TimingGuard(self._delay_bound(p), p.dt, p.timing_window,
                                   p.timing_recover, p.torque_ramp)
@@ -368,7 +367,7 @@ class Controller:
         if new.finger_radius_source != was:  # the estimate runs only while in use
             self._radius = RadiusEstimator(new.radius_gate(), new.dt)
             self._radius_state = _radius_idle(new)
-        self._observer.configure(new.dt, new.passivity_control == 'on',
+        self._observer.configure(new.dt, new.passivity_control,
                                  new.passivity_damping_max)
         self._guard.configure(self._delay_bound(new), new.timing_window, new.timing_recover,
                               new.torque_ramp)

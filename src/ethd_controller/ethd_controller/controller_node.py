@@ -61,7 +61,6 @@ from ethd_controller.controller import (
     ControlOutput,
 )
 from ethd_controller.local_world import LocalWorld, WorldAt, control_inputs
-from ethd_controller.passivity import PASSIVITY_CONTROL
 from ethd_controller.radius_estimate import RADIUS_SOURCES
 from ethd_device.device import CONTROL_RATE, SENSOR_RATE, DeviceParams
 from ethd_device.errors import ConfigError
@@ -153,8 +152,8 @@ PARAMS = [
     Param('radius_confidence', D.radius_confidence, 'confidence (share of recent samples that '
           'passed the gate) needed to hand R_f over to the estimate', lo=1e-3, hi=1.0),
     Param('passivity_control', D.passivity_control, 'Hannaford-Ryu passivity controller on the '
-          "device port: on: when the observer's episode energy is negative, damp V_r with "
-          'alpha = -E / (dt V_r . V_r), at most passivity_damping_max', choices=PASSIVITY_CONTROL),
+          "device port (a bool): when the observer's episode energy is negative, damp V_r with "
+          'alpha = -E / (dt V_r . V_r), at most passivity_damping_max'),
     Param('passivity_damping_max', D.passivity_damping_max, "N.s/m, the passivity "
           "controller's damping limit", lo=PASSIVITY_DAMPING_RANGE[0],
           hi=PASSIVITY_DAMPING_RANGE[1]),
@@ -259,6 +258,7 @@ class ControllerNode(Node):
         self._warn_input = Throttled(self.get_logger().warning, 1.0)
         self._finger_msg: Any = None
         self._contact_msg: Any = None
+        self._lost: set[str] = set()  # lockstep: inputs whose due message never came
         # a second publisher on an input (a second graph, a bag player) would mix two streams
         self._inputs = (TRIGGER_TOPIC, 'ethd/finger', 'ethd/contact')
         self._mixed = ''
@@ -339,6 +339,7 @@ class ControllerNode(Node):
             self._warn_input(f'ignoring a malformed finger state: {exc}')
             return False
         self._finger_msg = msg
+        self._lost.discard('finger')
         return True
 
     def _take_contact(self, msg: Any) -> bool:
@@ -353,6 +354,7 @@ class ControllerNode(Node):
                              f'until stale): {exc}')
             return False
         self._contact_msg = msg
+        self._lost.discard('contact')
         return True
 
     # --- ticks --------------------------------------------------------------------------------
@@ -371,6 +373,11 @@ class ControllerNode(Node):
                     else math.inf
         js = got.get(TRIGGER)
         w, inp = self._world(tick.stamp, now, js, arrived)
+        # lockstep: a state or model due at a step that never came leaves the one in use
+        # stale until a newer one comes (the estimator or the virtual environment is gone)
+        self._lost.update(n for n in tick.missing if n in ('finger', 'contact'))
+        if self._lost:
+            inp = inp._replace(**{f'{name}_age': math.inf for name in self._lost})
         if not self.lockstep:  # the timing guard sees the wall-clock period (lockstep: nominal)
             if self._last_tick_ns is not None:
                 inp = inp._replace(period=(now - self._last_tick_ns) * 1e-9)

@@ -13,7 +13,7 @@ The observer runs per contact episode: E restarts at 0 on every tick where the l
 force (|F_e| = 0), so the tracking controller's work in free space (it moves the ring after
 the finger, by design) is not counted, and an episode that ends with E < 0 returned energy.
 
-The passivity controller (``passivity_control`` on) adds, when E < 0, the damping
+The passivity controller (``passivity_control`` true) adds, when E < 0, the damping
 alpha = -E / (dt |V_r|^2), at most ``passivity_damping_max`` (N.s/m), as the force
 F_pc = -alpha V_r; the energy it dissipates, alpha |V_r|^2 dt, is added to E in the same tick.
 The controller then saturates the torque as always. A non-finite power or energy (an
@@ -27,8 +27,6 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-#: ``passivity_control`` values
-PASSIVITY_CONTROL = ('off', 'on')
 #: observer verdicts (the values of ControllerState.passivity)
 VERDICT_IDLE, VERDICT_PASSIVE, VERDICT_ACTIVE, VERDICT_INVALID = 0, 1, 2, 3
 VERDICT_NAMES = {VERDICT_IDLE: 'idle', VERDICT_PASSIVE: 'passive', VERDICT_ACTIVE: 'active',

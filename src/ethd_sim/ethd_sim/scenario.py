@@ -32,8 +32,6 @@ from pathlib import Path
 import re
 from typing import Any
 
-import yaml
-
 from ethd_controller.controller import (
     FINGER_RADIUS_RANGE,
     RING_RADIUS_RANGE,
@@ -43,6 +41,7 @@ from ethd_controller.controller import (
 from ethd_device.errors import ConfigError
 from ethd_device.paths import package_data
 from ethd_device.ring_sensors import COUNT_MAX
+from ethd_device.safe_yaml import check_size, safe_yaml
 from ethd_estimator.estimator import EstimatorConfig
 from ethd_sim.paths import PATH_RANGES, Path2D, path_from_dict
 from ethd_sim.physics import FingerParams, PhysicsParams
@@ -229,34 +228,9 @@ def _section(name: str, cls: type, data: Any) -> Any:
     return obj
 
 
-def _check_size(data: Any, where: str) -> None:
-    """Refuse data of more than MAX_NODES values (aliases count at every use)."""
-    budget = MAX_NODES
-    stack = [data]
-    while stack:
-        node = stack.pop()
-        budget -= 1
-        if budget < 0:
-            raise ConfigError(f'{where}: more than {MAX_NODES} values')
-        if isinstance(node, dict):
-            stack.extend(node.keys())
-            stack.extend(node.values())
-        elif isinstance(node, (list, tuple)):
-            stack.extend(node)
-
-
 def _safe_yaml(text: str, where: str) -> Any:
     """yaml.safe_load, refusing oversized text and data, deep nesting, and bad YAML."""
-    if len(text.encode('utf-8', 'surrogatepass')) > MAX_FILE_BYTES:
-        raise ConfigError(f'{where}: larger than {MAX_FILE_BYTES} bytes')
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f'{where}: not valid YAML ({exc})') from None
-    except RecursionError:
-        raise ConfigError(f'{where}: nested too deeply') from None
-    _check_size(data, where)
-    return data
+    return safe_yaml(text, where, MAX_FILE_BYTES, MAX_NODES)
 
 
 def _name(value: Any) -> str:
@@ -310,7 +284,7 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
     unknown = set(data) - _TOP
     if unknown:
         raise ConfigError(f"scenario: unknown key(s) {', '.join(sorted(unknown))}")
-    _check_size(data, 'scenario')
+    check_size(data, 'scenario', MAX_NODES)
     profile = data.get('profile')
     profile = 'default' if profile is None else profile
     if not isinstance(profile, str) or profile not in PROFILES:

@@ -7,6 +7,8 @@ Both are ``geometry_msgs/PointStamped`` in the base frame (x, y in m; z ignored)
 is absolute because RViz's "Publish Point" tool publishes there, in RViz's fixed frame: only
 ``base`` (or an empty frame) is accepted, so set RViz's fixed frame to ``base``. A point in
 another frame, NaN/inf or outside the workspace is refused with a warning and changes nothing.
+Every ``/clicked_point`` is logged, accepted or refused (``ros2 topic pub --once`` may leave
+before discovery matches and lose its point: use ``-w 1`` or ``--keep-alive 1``).
 """
 
 from __future__ import annotations
@@ -50,11 +52,20 @@ class TargetInput:
                       "'base')")
         else:
             reason = self.follower.set_goal(msg.point.x, msg.point.y)
+        # a point published by hand (RViz, ros2 topic pub) is logged every time; the teleop's
+        # stream, dozens a second, at most twice a second
+        clicked = topic == CLICKED_POINT
+        log = self.node.get_logger()
         if reason:
             self.refused += 1
-            self._warn(f'{topic}: target refused: {reason}')
+            if clicked:
+                log.warning(f'{topic}: target refused: {reason}')
+            else:
+                self._warn(f'{topic}: target refused: {reason}')
             return
         self.accepted += 1
-        self.node.get_logger().info(
-            f'{topic}: finger target ({msg.point.x:.4f}, {msg.point.y:.4f}) m',
-            throttle_duration_sec=0.5)
+        text = f'{topic}: finger target ({msg.point.x:.4f}, {msg.point.y:.4f}) m accepted'
+        if clicked:
+            log.info(text)
+        else:
+            log.info(text, throttle_duration_sec=0.5)

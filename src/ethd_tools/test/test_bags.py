@@ -16,7 +16,9 @@ def test_bag_has_every_topic_at_its_rate(paper_runs):
     assert set(topics) == set(types)
     for topic, (typ, count) in topics.items():
         assert typ == types[topic]
-        expected = 1351 if topic == '/ethd/proximity' else 4501
+        # the scans, and the finger states and contacts made of them (one each), at 300 Hz
+        per_scan = ('/ethd/proximity', '/ethd/finger', '/ethd/contact')
+        expected = 1351 if topic in per_scan else 4501
         assert abs(count - expected) <= 1, topic
 
 

@@ -34,8 +34,7 @@ def ros():
 @pytest.fixture
 def lockstep_graph(ros, tmp_path):
     # a dead node is released after 0.5 s here (ethd up waits longer: load never changes a run)
-    quick = {n: {'lockstep_timeout': 0.5} for n in ('ethd_estimator', 'ethd_virtual_env',
-                                                      'ethd_controller')}
+    quick = {n: {'lockstep_timeout': 0.5} for n in ('ethd_estimator', 'ethd_controller')}
     _, d = prepare('fig12_smooth', tmp_path, 'lockstep', ['duration=120'], quick, record=False)
     procs = start_graph(d, 'lockstep', record=False)
     obs = Observer('ethd_test_lockstep')
@@ -85,7 +84,10 @@ def test_lockstep_graph_rates_mode_flip_and_bad_parameters(lockstep_graph):
                                     'sim'])
 def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph, victim):
     procs, obs = lockstep_graph
-    assert obs.spin(60.0, lambda: len(obs.states()) > 200)
+    # (and this observer matched the victim's own topic: its last message is measured below)
+    watched = {'virtual_env': '/ethd/contact', 'estimator': '/ethd/finger'}.get(victim)
+    assert obs.spin(60.0, lambda: len(obs.states()) > 200 and (
+        watched is None or len(obs.got[watched]) > 50))
     node = next(p for p in procs if p.name == victim)
     assert node.stop() == 0
     obs.spin(3.0)
@@ -96,7 +98,9 @@ def test_one_node_stopped_by_sigint_leaves_the_others_running(lockstep_graph, vi
         # the controller, missing an input, commands zero torque and says why
         topic = '/ethd/contact' if victim == 'virtual_env' else '/ethd/finger'
         last = max(_stamp(m) for _, m in obs.got[topic])
-        late = [s for s in obs.states() if _stamp(s) > last]
+        # the ticks before the next scan's step do not need a new state (the last one is
+        # extrapolated, its model used from the next step): the ones after it do
+        late = [s for s in obs.states() if _stamp(s) > last + 0.005]
         assert late, 'lockstep stalled: no tick without the missing input'
         assert all(s.torque[0] == 0.0 and s.torque[1] == 0.0 for s in late)
         assert all(s.status == ControllerState.STATUS_STALE for s in late)

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from ethd_analysis.report import MATCH_TOLERANCE, compare_runs
@@ -33,7 +34,15 @@ def test_every_step_matches_headless(graph_runs, paper_runs, name):
         else:
             assert got == pytest.approx(value, rel=1e-9, abs=1e-12), key
     # the graph's bag holds every topic at its count, plus /clock and the markers
-    assert rec.counts['/ethd/proximity'] == 1351
-    for topic in ('/joint_states', '/ethd/finger', '/ethd/contact', '/ethd/controller_state',
-                  '/ethd/joint_torques', '/ethd/finger_truth', '/clock'):
+    # (the scans, the finger states and the contacts at 300 Hz: one each per scan)
+    for topic in ('/ethd/proximity', '/ethd/finger', '/ethd/contact'):
+        assert rec.counts[topic] == 1351, topic
+    # the 300 Hz streams too, message by message: the same finger states and models
+    for stream in ('ethd/finger', 'ethd/contact'):
+        got, want = rec.streams[stream], ref.streams[stream]
+        assert np.array_equal(got.t, want.t), stream
+        for col, v in want.columns.items():
+            assert np.array_equal(got.columns[col], v, equal_nan=True), (stream, col)
+    for topic in ('/joint_states', '/ethd/controller_state', '/ethd/joint_torques',
+                  '/ethd/finger_truth', '/clock'):
         assert rec.counts[topic] == 4501, topic

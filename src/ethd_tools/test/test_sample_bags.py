@@ -18,9 +18,10 @@ def test_sample_bag_small_complete_lockstep(name):
     assert size < 5e6, f'{bag}: {size / 1e6:.2f} MB'
     duration, topics = bag_info(bag)
     assert duration == pytest.approx(4.5, abs=1e-6)  # sim time: a lockstep recording
-    assert topics['/ethd/proximity'][1] == 1351
-    for t in ('/joint_states', '/ethd/joint_torques', '/ethd/finger', '/ethd/contact',
-              '/ethd/controller_state', '/ethd/finger_truth', '/clock'):
+    for t in ('/ethd/proximity', '/ethd/finger', '/ethd/contact'):  # one each per scan
+        assert topics[t][1] == 1351, t
+    for t in ('/joint_states', '/ethd/joint_torques', '/ethd/controller_state',
+              '/ethd/finger_truth', '/clock'):
         assert topics[t][1] == 4501, t
 
 
@@ -36,7 +37,8 @@ def test_markers_show_objects_ring_finger_and_forces():
     with AnyReader([BAGS / 'fig12_smooth' / 'bag']) as r:
         conns = [c for c in r.connections if c.topic == '/ethd/markers']
         arrays = [r.deserialize(raw, c.msgtype) for c, _, raw in r.messages(connections=conns)]
-    assert 130 <= len(arrays) <= 140  # 30 Hz of sim time over 4.5 s
+    # 30 Hz of sim time over 4.5 s, each drawn at the first finger state (300 Hz) due
+    assert 120 <= len(arrays) <= 140
     seen = {m.ns for a in arrays for m in a.markers if m.ns}
     assert seen == {'objects', 'ring', 'finger', 'forces'}
     wall = next(m for a in arrays for m in a.markers if m.ns == 'objects')

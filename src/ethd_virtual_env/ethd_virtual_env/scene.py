@@ -25,9 +25,8 @@ from pathlib import Path
 import stat
 from typing import Any, ClassVar, NamedTuple, TypeVar, get_args, get_origin, get_type_hints
 
-import yaml
-
 from ethd_device.errors import ConfigError
+from ethd_device.safe_yaml import safe_yaml
 
 Vec = tuple[float, float]
 
@@ -56,6 +55,12 @@ MAX_SCENE_OBJECTS = 64
 BLEND_RADIUS_RANGE = (0.0, 0.05)
 #: below this length the blended gradient (a mix of unit normals) gives no direction
 BLEND_MIN_GRADIENT = 1e-6
+
+#: values in a scene file's data (aliases counted at every use): a scene of the most objects
+#: with every key holds under a thousand
+MAX_SCENE_VALUES = 10_000
+#: characters of an object's id (it goes into every ContactState and ControllerState)
+MAX_ID_LENGTH = 64
 
 #: kinds of :class:`MarkerGeometry`
 MARKER_KINDS = ('cube', 'cylinder', 'polygon')
@@ -563,7 +568,12 @@ def scene_from_dict(data: Any) -> Scene:
         where = f'scene.objects[{i}]'
         if not isinstance(o, dict):
             raise ConfigError(f'{where}: expected a mapping')
-        oid = str(o.get('id', f'object{i}'))
+        oid = o.get('id', f'object{i}')
+        if isinstance(oid, bool) or not isinstance(oid, (str, int)) or \
+                not 0 < len(str(oid)) <= MAX_ID_LENGTH:
+            raise ConfigError(f'{where}.id: expected a name of 1 to {MAX_ID_LENGTH} characters, '
+                              f'got {type(oid).__name__} {str(oid)[:40]!r}')
+        oid = str(oid)
         kind = o.get('type')
         cls = _SHAPES.get(kind) if isinstance(kind, str) else None
         if cls is None:
@@ -615,10 +625,7 @@ def load_scene(path: str | Path) -> Scene:
     read without blocking (:func:`read_bounded`), so a bad path cannot stall a node.
     """
     text = read_bounded(path)
-    try:
-        data = yaml.load(text, Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
-    except yaml.YAMLError as exc:
-        raise ConfigError(f'scene file {path}: not valid YAML ({exc})') from None
+    data = safe_yaml(text, f'scene file {path}', MAX_SCENE_BYTES, MAX_SCENE_VALUES)
     if isinstance(data, dict) and 'objects' not in data and 'scene' in data:
         data = data['scene']
     return scene_from_dict(data)

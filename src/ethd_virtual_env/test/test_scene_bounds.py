@@ -84,3 +84,29 @@ def test_ramp_scales_penetration_only():
     assert ramp_contact(free, 0.0075, 0.0) == free
     empty = Contact(math.nan, math.nan, 0.0, 0.0, math.nan, math.nan, '')
     assert ramp_contact(empty, 0.0075, 0.0) is empty
+
+
+def test_an_alias_chain_is_refused_by_its_expanded_size(tmp_path):
+    # 600 bytes that expand to hundreds of thousands of values: an id of anchors of anchors
+    lines = ['a0: &a0 [x, x, x, x, x, x, x, x]']
+    lines += [f'a{i}: &a{i} [*a{i - 1}, *a{i - 1}, *a{i - 1}, *a{i - 1}, *a{i - 1}, *a{i - 1}]'
+              for i in range(1, 7)]
+    lines += ['objects:', '  - {id: *a6, type: half_plane, point: [0.015, 0.4], '
+              'normal: [-1, 0]}']
+    path = tmp_path / 'bomb.yaml'
+    path.write_text('\n'.join(lines) + '\n')
+    assert path.stat().st_size < 1000
+    with pytest.raises(ConfigError, match='more than 10000 values'):
+        load_scene(path)
+
+
+@pytest.mark.parametrize('oid, ok', [('wall', True), (7, True), ('w' * 64, True),
+                                     ('w' * 65, False), ('', False), ([1, 2], False),
+                                     (True, False)])
+def test_object_ids_are_short_names(oid, ok):
+    data = {'objects': [{'id': oid, 'type': 'disc', 'center': [0.0, 0.4], 'radius': 0.01}]}
+    if ok:
+        assert scene_from_dict(data).objects[0].id == str(oid)
+    else:
+        with pytest.raises(ConfigError, match=r'objects\[0\]\.id'):
+            scene_from_dict(data)
