@@ -329,32 +329,33 @@ class ControllerNode(Node):
             self._arrived['contact'] = time.monotonic()
 
     def _take_finger(self, msg: Any) -> bool:
-        old = self._finger_msg
-        if old is not None and to_ns(msg.header.stamp) < to_ns(old.header.stamp):
-            self._regressions += 1
-            return False
-        try:
-            self.world.finger = snapshot(msg)
-        except (TypeError, ValueError, AttributeError) as exc:
-            self._warn_input(f'ignoring a malformed finger state: {exc}')
-            return False
-        self._finger_msg = msg
-        self._lost.discard('finger')
-        return True
+        return self._take('finger', msg, snapshot, 'a malformed finger state')
 
     def _take_contact(self, msg: Any) -> bool:
-        old = self._contact_msg
+        return self._take('contact', msg, lambda m: local_model(m, self.world.model),
+                          'a malformed local scene model (the last good one ages until stale)')
+
+    def _take(self, name: str, msg: Any, decode: Any, what: str) -> bool:
+        """
+        Put the newer of ``msg`` and the one in use into the world (finger state or model).
+
+        :param decode: message -> the world's value (raises on a malformed message).
+        :return: False when ``msg`` is older than the one in use, or malformed.
+        """
+        old = self._finger_msg if name == 'finger' else self._contact_msg
         if old is not None and to_ns(msg.header.stamp) < to_ns(old.header.stamp):
             self._regressions += 1
             return False
         try:
-            self.world.model = local_model(msg, self.world.model)
+            value = decode(msg)
         except (ConfigError, TypeError, ValueError, AttributeError) as exc:
-            self._warn_input(f'ignoring a malformed local scene model (the last good one ages '
-                             f'until stale): {exc}')
+            self._warn_input(f'ignoring {what}: {exc}')
             return False
-        self._contact_msg = msg
-        self._lost.discard('contact')
+        if name == 'finger':
+            self.world.finger, self._finger_msg = value, msg
+        else:
+            self.world.model, self._contact_msg = value, msg
+        self._lost.discard(name)
         return True
 
     # --- ticks --------------------------------------------------------------------------------
