@@ -373,7 +373,8 @@ class ControllerNode(Node):
                 arrived[name] = mono - self._arrived[name] if name in self._arrived \
                     else math.inf
         js = got.get(TRIGGER)
-        w, inp = self._world(tick.stamp, now, js, arrived)
+        w, inp = tick_inputs(self.world, self.geometry, tick.stamp, now, js, self._finger_msg,
+                             self._contact_msg, arrived)
         # lockstep: a state or model due at a step that never came leaves the one in use
         # stale until a newer one comes (the estimator or the virtual environment is gone)
         self._lost.update(n for n in tick.missing if n in ('finger', 'contact'))
@@ -387,12 +388,6 @@ class ControllerNode(Node):
         if self._mixed:  # stepped all the same: the timing guard keeps its averages
             out = self.ctl.hold(STATUS_INVALID, self._mixed)
         self._tick_publish(tick.stamp, out, w)
-
-    def _world(self, stamp: int, now: int, js: Any,
-               arrived: dict[str, float] | None) -> tuple[WorldAt, ControlInputs]:
-        """The world at the tick and the core's inputs, with every input's age."""
-        return tick_inputs(self.world, self.geometry, stamp, now, js, self._finger_msg,
-                           self._contact_msg, arrived)
 
     def _tick_publish(self, stamp_ns: int, out: ControlOutput, w: WorldAt) -> None:
         hdr = header(stamp_ns, 'base')

@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from ethd_virtual_env.scene import NO_CONTACT, Contact, Scene, get_shape, ramp_contact
+from ethd_virtual_env.scene import Contact, Scene, get_shape, ramp_contact
 
 #: m, default reach: the laws' range with the largest radii allowed (30 mm) plus 0.6 m/s (a
 #: little over the paper's 0.45 m/s) for the 50 ms a finger estimate may age
@@ -105,17 +105,6 @@ def model_from_wire(stamp: float, objects: list[tuple[str, str, list[float]]],
 def _wire(scene: Scene) -> list[tuple[str, str, list[float]]]:
     """A scene's objects as (id, type, values), as :func:`model_from_wire` takes them."""
     return [(o.id, o.type_name, o.to_values()) for o in scene.objects]
-
-
-def no_model_contacts() -> tuple[Contact, Contact]:
-    """The contacts without a model: no object (NaN distances)."""
-    return NO_CONTACT, NO_CONTACT
-
-
-def finite_model(model: LocalModel) -> bool:
-    """True when the model's numbers are usable (reach, ramp)."""
-    return (math.isfinite(model.reach) and model.reach > 0 and math.isfinite(model.ramp_scale)
-            and math.isfinite(model.ramp_rate))
 
 
 def model_error(scene: Scene, speed: float = 0.45, horizon: float = 0.02,
