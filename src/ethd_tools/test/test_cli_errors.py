@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 
+from proc_helpers import unwritable
 import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -63,15 +64,7 @@ def test_other_commands_refuse_a_bad_namespace(tmp_path, cmd):
 
 
 def test_up_out_where_nothing_can_be_written_is_one_line(tmp_path):
-    if os.geteuid() == 0:  # root writes through file modes: a file system that refuses
-        target = Path('/sys/ethd_up_test_out')
-        if not Path('/sys').is_dir():
-            pytest.skip('no /sys to stand for a read-only file system')
-    else:
-        ro = tmp_path / 'ro'
-        ro.mkdir()
-        ro.chmod(0o555)
-        target = ro / 'out'
+    target = unwritable(tmp_path, 'ethd_up_test_out')
     line = _one_line(_ethd('up', 'fig09_switch', '--out', str(target)), 2)
     assert line.startswith('ethd up: error: ') and str(target) in line, line
 

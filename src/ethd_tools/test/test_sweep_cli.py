@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 
+from proc_helpers import group_alive, unwritable
 import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -34,18 +35,10 @@ def _sweep(*args: str) -> subprocess.CompletedProcess:
     try:
         out, err = proc.communicate(timeout=60)
     finally:
-        if _group_alive(proc.pid):
+        if group_alive(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
-
-
-def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    return True
 
 
 def _one_error_line(proc: subprocess.CompletedProcess) -> str:
@@ -87,11 +80,11 @@ def test_a_signal_stops_parent_and_workers_and_keeps_the_finished_runs(tmp_path,
             os.kill(proc.pid, sig)
         t0 = time.monotonic()
         rc = proc.wait(timeout=5.0)
-        while _group_alive(pgid) and time.monotonic() - t0 < 5.0:
+        while group_alive(pgid) and time.monotonic() - t0 < 5.0:
             time.sleep(0.05)
-        assert not _group_alive(pgid), 'pool workers left running'
+        assert not group_alive(pgid), 'pool workers left running'
     finally:
-        if _group_alive(pgid):
+        if group_alive(pgid):
             os.killpg(pgid, signal.SIGKILL)
         proc.wait()
     text = err.read_text()
@@ -161,15 +154,7 @@ def test_out_written_by_a_sweep_is_replaced_by_the_next(tmp_path):
 
 
 def test_out_on_a_read_only_directory_is_one_line(tmp_path):
-    if os.geteuid() == 0:  # root writes through file modes: a file system that refuses
-        target = Path('/sys/ethd_sweep_test_out')
-        if not Path('/sys').is_dir():
-            pytest.skip('no /sys to stand for a read-only file system')
-    else:
-        ro = tmp_path / 'ro'
-        ro.mkdir()
-        ro.chmod(0o555)
-        target = ro / 'out'
+    target = unwritable(tmp_path, 'ethd_sweep_test_out')
     proc = _sweep('finger.radius=0.005', '--law', 'switch', '--set', 'duration=0.2',
                   '--out', str(target))
     assert str(target) in _one_error_line(proc)

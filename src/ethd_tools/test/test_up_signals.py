@@ -16,6 +16,7 @@ import subprocess
 import sys
 import time
 
+from proc_helpers import group_alive
 import pytest
 import rclpy
 
@@ -23,14 +24,6 @@ ROOT = Path(__file__).resolve().parents[3]
 NODES = {'ethd_sim', 'ethd_ring_driver', 'ethd_estimator', 'ethd_controller',
          'ethd_virtual_env'}
 BAD = ('FATAL', 'Traceback', 'Unknown child', 'has died')
-
-
-def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    return True
 
 
 def _wait_for_graph(proc: subprocess.Popen, timeout: float = 90.0) -> None:
@@ -72,11 +65,11 @@ def test_up_stops_cleanly_on_a_signal(tmp_path, args, sig, to_group, code):
             os.kill(proc.pid, sig)
         t0 = time.monotonic()
         rc = proc.wait(timeout=5.0)
-        while _group_alive(proc.pid) and time.monotonic() - t0 < 5.0:
+        while group_alive(proc.pid) and time.monotonic() - t0 < 5.0:
             time.sleep(0.05)
-        assert not _group_alive(proc.pid), 'processes left running'
+        assert not group_alive(proc.pid), 'processes left running'
     finally:
-        if _group_alive(proc.pid):
+        if group_alive(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     text = log.read_text()
