@@ -252,10 +252,9 @@ class FingerEstimator:
         self._ring_now, self._ring_vel = ring, ring_vel
 
     def advance(self, t: float) -> None:
-        """Predict the filter to control time ``t`` (s): one predict per control period."""
+        """Predict the filter to control time ``t`` (s), in whole control periods."""
         if self._t is not None and self.kalman.initialised:
-            for _ in range(int(round((t - self._t) / self.config.dt))):
-                self.kalman.predict()
+            self.kalman.predict(int(round((t - self._t) / self.config.dt)))
         self._t = t
 
     def update(self, t: float, scan: Scan | None,

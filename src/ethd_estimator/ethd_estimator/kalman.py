@@ -3,9 +3,10 @@ Kalman extrapolation of the 300 Hz finger measurements to the 1 kHz control loop
 
 A constant-velocity model per axis (state x, y, vx, vy in the base frame, or the ring frame: see
 ``EstimatorConfig.frame``) driven by white-noise
-acceleration (filterpy's discrete white-noise Q). ``predict`` runs every control tick;
-``update`` runs when a new proximity measurement arrives. The filter reports the age of the
-last measurement it used.
+acceleration (filterpy's discrete white-noise Q). ``predict(n)`` advances n control
+periods in one step (the n-period transition F^n and process noise sum_i F^i Q F^iT, the same
+filter as n one-period predicts), ``update`` runs when a new proximity measurement arrives.
+The filter reports the age of the last measurement it used.
 
 Between two measurements the state is extrapolated by :func:`extrapolate` (constant velocity),
 in the loop that needs it: the controller at 1 kHz takes the state the estimator publishes per
@@ -56,6 +57,7 @@ class FingerKalman:
         kf.R = np.eye(2) * meas_std ** 2
         self._kf = kf
         self._meas_std = meas_std
+        self._steps: dict[int, tuple[np.ndarray, np.ndarray]] = {1: (kf.F, kf.Q)}
         self.initialised = False
         self.last_measurement_time = -math.inf
 
@@ -64,10 +66,29 @@ class FingerKalman:
         self.initialised = False
         self.last_measurement_time = -math.inf
 
-    def predict(self) -> None:
-        """Advance one control period."""
-        if self.initialised:
-            self._kf.predict()
+    def transition(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """
+        F and Q of ``n`` control periods: F^n and sum_{i<n} F^i Q (F^i)^T (cached).
+
+        One predict with them is n one-period predicts (in exact arithmetic; a few ulps apart
+        in floating point), at the cost of one: the cost per scan does not grow with the
+        periods between two scans (a late scan does not make the next one later).
+        """
+        got = self._steps.get(n)
+        if got is None:
+            f1, q1 = self._kf.F, self._kf.Q
+            f, q = np.eye(4), np.zeros((4, 4))
+            for _ in range(n):
+                q = f1 @ q @ f1.T + q1
+                f = f1 @ f
+            got = self._steps[n] = (f, q)
+        return got
+
+    def predict(self, n: int = 1) -> None:
+        """Advance ``n`` control periods (n >= 1; 0 or less: nothing)."""
+        if self.initialised and n > 0:
+            f, q = self.transition(n)
+            self._kf.predict(F=f, Q=q)
 
     def update(self, x: float, y: float, stamp: float) -> None:
         """

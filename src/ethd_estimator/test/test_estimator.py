@@ -102,6 +102,25 @@ def test_kalman_extrapolates_constant_velocity():
     assert kf.age(t) == pytest.approx(t - 597e-3)
 
 
+@pytest.mark.parametrize('n', [1, 3, 4, 40])
+def test_kalman_n_period_predict_is_n_one_period_predicts(n):
+    """predict(n): F^n and the accumulated Q, the same filter as n predicts of one period."""
+    one, many = FingerKalman(dt=1e-3), FingerKalman(dt=1e-3)
+    for kf in (one, many):
+        kf.update(0.01, -0.02, 0.0)
+        kf.predict(3)
+        kf.update(0.0102, -0.0201, 0.003)  # a moving finger: P no longer diagonal, v != 0
+    before = many.state()
+    for _ in range(n):
+        one.predict()
+    many.predict(n)
+    assert np.allclose(many.state(), one.state(), rtol=1e-12, atol=1e-15)
+    assert np.allclose(many.covariance(), one.covariance(), rtol=1e-10, atol=1e-18)
+    assert abs(many.state()[0] - before[0]) > 1e-7  # it did move
+    f, q = many.transition(n)
+    assert f[0, 2] == pytest.approx(n * 1e-3) and np.allclose(q, q.T)
+
+
 def test_estimator_reports_base_frame_and_age():
     est = FingerEstimator()
     counts = SENSORS.read((0.001, 0.0), 0.0075, None)
