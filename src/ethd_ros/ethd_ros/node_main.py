@@ -5,8 +5,13 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
   of ``spin_once`` (its ``spin()`` busy-loops at 100 % CPU and ignores SIGINT in rclpy 7.1.6);
   ``single``, the SingleThreadedExecutor (about twice the CPU per message, kept as the
   benchmark's baseline).
-- Scheduling: ``ETHD_RT_PRIORITY`` > 0 asks for SCHED_FIFO at that priority, ``ETHD_CPUS``
-  (e.g. ``1`` or ``0,1``) for a CPU affinity; a refusal is logged, never fatal. The garbage
+- Scheduling: ``ETHD_RT_PRIORITY`` > 0 asks for SCHED_FIFO at that priority for every thread
+  of the process (the middleware's receive threads too: a loop thread at FIFO priority waiting
+  for a message a normal-priority thread delivers would wait behind every other process), 0 for
+  none; unset, the nodes' own :attr:`loop_priority` holds (the sim and the controller in real
+  time: :data:`LOOP_PRIORITY`, as ros2_control's controller manager asks for its loop).
+  ``ETHD_CPUS`` (e.g. ``1`` or ``0,1``) asks for a CPU affinity. A refusal (no right to real-time
+  scheduling) is logged, never fatal. The garbage
   collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
   stay short, and the interpreter switches threads every 0.2 ms instead of 5 ms.
 - ``ETHD_PROFILE=/tmp/prof-{pid}.out``: a cProfile of the spin loop, written at the stop.
@@ -37,6 +42,9 @@ from ethd_device.errors import EthdError
 EXECUTOR_ENV = 'ETHD_EXECUTOR'
 #: Environment variable: SCHED_FIFO priority (1-99) for the process; unset or 0: none.
 PRIORITY_ENV = 'ETHD_RT_PRIORITY'
+#: SCHED_FIFO priority the haptic loop's two processes (the drive, the controller) ask for in
+#: real time unless ``ETHD_RT_PRIORITY`` says otherwise.
+LOOP_PRIORITY = 20
 #: Environment variable: comma-separated CPUs the process may run on; unset: all.
 CPUS_ENV = 'ETHD_CPUS'
 #: s, the interpreter's thread switch interval (Python's default, 5 ms, is five periods).
@@ -71,16 +79,33 @@ def spin(executor: Executor, context: rclpy.Context | None = None,
         executor.spin_once(timeout_sec=SPIN_SLICE)
 
 
-def tune_process(log: Callable[[str], None]) -> None:
-    """Apply ``ETHD_RT_PRIORITY`` / ``ETHD_CPUS`` (logging what was refused); freeze the GC."""
-    prio = os.environ.get(PRIORITY_ENV, '0').strip() or '0'
+def _all_threads_fifo(priority: int) -> None:
+    """SCHED_FIFO at ``priority`` for every thread of this process (raises OSError if refused)."""
+    tids = [int(t) for t in os.listdir('/proc/self/task')] if os.path.isdir('/proc/self/task') \
+        else [0]
+    for tid in tids:
+        try:
+            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+        except ProcessLookupError:  # a thread that ended meanwhile
+            pass
+
+
+def tune_process(log: Callable[[str], None], default_priority: int = 0) -> None:
+    """
+    Apply ``ETHD_RT_PRIORITY`` / ``ETHD_CPUS`` (logging what was refused); freeze the GC.
+
+    :param default_priority: the SCHED_FIFO priority when ``ETHD_RT_PRIORITY`` is unset or
+        empty (0: normal scheduling).
+    """
+    prio = os.environ.get(PRIORITY_ENV, '').strip() or str(default_priority)
     cpus = os.environ.get(CPUS_ENV, '').strip()
     try:
         if int(prio) > 0:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(prio)))
-            log(f'scheduling: SCHED_FIFO priority {prio}')
+            _all_threads_fifo(int(prio))
+            log(f'scheduling: SCHED_FIFO priority {prio} (every thread; {PRIORITY_ENV}=0: '
+                'normal)')
     except (ValueError, OSError) as exc:
-        log(f'scheduling: {PRIORITY_ENV}={prio} refused ({exc}); normal priority')
+        log(f'scheduling: SCHED_FIFO priority {prio} refused ({exc}); normal priority')
     try:
         if cpus:
             os.sched_setaffinity(0, {int(c) for c in cpus.split(',')})
@@ -156,7 +181,8 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         executor = make_executor()
         for node in nodes:
             executor.add_node(node)
-        tune_process(nodes[0].get_logger().info)
+        tune_process(nodes[0].get_logger().info,
+                     max(int(getattr(n, 'loop_priority', 0)) for n in nodes))
         stop['armed'] = 1  # from here on a signal only ends the spin loop
         profile = os.environ.get(PROFILE_ENV)
         if profile:

@@ -42,8 +42,9 @@ from ethd_device.errors import ConfigError
 from ethd_device.joints import JOINT_NAMES, by_name
 from ethd_msgs.msg import FingerTruth
 from ethd_ros.latency import LatencyStats
-from ethd_ros.node_main import run_node
+from ethd_ros.node_main import LOOP_PRIORITY, run_node
 from ethd_ros.params import NodeParams, Param
+from ethd_ros.polled import PolledSubscription
 from ethd_ros.qos import clock_qos, stream_qos
 from ethd_ros.ready import ReadyWatcher
 from ethd_ros.stamps import from_ns, step_stamp, to_ns
@@ -92,6 +93,8 @@ class SimNode(Node):
         self.params = NodeParams(self, PARAMS)
         self.scn = load_scenario(self.params['scenario'] or INTERACTIVE)
         self.lockstep = self.params['timing'] == 'lockstep'
+        # real time: the haptic loop's process asks for SCHED_FIFO (ethd_ros.node_main)
+        self.loop_priority = 0 if self.lockstep else LOOP_PRIORITY
         self.dt = self.scn.physics.dt
         self.interactive = self.params['interactive'] or not self.params['scenario']
         traj = self.scn.trajectory
@@ -123,10 +126,13 @@ class SimNode(Node):
         self.pub_clock = (self.create_publisher(Clock, '/clock', clock_qos())
                           if self.lockstep else None)
         self.tf = RingTf(self, device.geometry, self.params['tf_rate'], self.dt, self.lockstep)
-        self.sub_torque = subscribe(self, JointState, 'ethd/joint_torques', self._on_torque, qos,
-                                    local=False)
+        # lockstep: each torque advances the step; real time: the loop takes the newest one at
+        # each deadline (no callback per command)
+        self.sub_torque: Any = (
+            subscribe(self, JointState, 'ethd/joint_torques', self._on_torque, qos, local=False)
+            if self.lockstep else PolledSubscription(self, JointState, 'ethd/joint_torques', qos))
         self._torque = (0.0, 0.0)
-        self._torque_wall = -math.inf
+        self._torque_received = -math.inf  # ns, system clock: when DDS received it
         self._sent_wall = 0.0
         self._started = False
         self._start_wall = math.inf
@@ -160,14 +166,30 @@ class SimNode(Node):
             return None
         return (float(eff[0]), float(eff[1]))
 
-    def _on_torque(self, msg: Any) -> None:
-        tau = self._torque_of(msg)
-        if not self.lockstep:
+    def _take_torques(self) -> None:
+        """
+        Real time: take the torque commands that came since the last step; the newest holds.
+
+        The latency of each is from its stamp (the sample it was computed from) to its
+        reception by DDS (both on the system clock).
+        """
+        for data, info in self.sub_torque.take_with_info():
+            try:
+                msg = self.sub_torque.decode(data)
+            except Exception:  # noqa: BLE001 - rosbags raises several types for bad CDR
+                self.bad_torques += 1
+                self._warn_torque('ignoring an undecodable torque command; zero torque applied')
+                msg = None
+            tau = self._torque_of(msg) if msg is not None else None
+            received = int(info['received_timestamp'])
             self._torque = tau or (0.0, 0.0)
-            self._torque_wall = time.monotonic()
-            self.latency.add((self.get_clock().now().nanoseconds - to_ns(msg.header.stamp))
-                             * 1e-9)
-            return
+            self._torque_received = received
+            if msg is not None:
+                self.latency.add((received - to_ns(msg.header.stamp)) * 1e-9)
+
+    def _on_torque(self, msg: Any) -> None:
+        """Lockstep: the torque of the current step advances the sim."""
+        tau = self._torque_of(msg)
         if self.done or not self._started:
             return
         if to_ns(msg.header.stamp) != step_stamp(self.k, self.dt):
@@ -230,7 +252,9 @@ class SimNode(Node):
                     lost = int(-delay / self.dt)
                     self.overruns += lost
                     deadline += lost * self.dt
-                fresh = time.monotonic() - self._torque_wall <= self.params['torque_timeout']
+                self._take_torques()
+                fresh = (time.time_ns() - self._torque_received) * 1e-9 <= \
+                    self.params['torque_timeout']
                 self._advance(self._torque if fresh else (0.0, 0.0))
                 if not self.done:
                     self._publish()
@@ -243,6 +267,9 @@ class SimNode(Node):
         self.done = True
         if self._loop is not None:
             self._loop.join(timeout=1.0)
+        if isinstance(self.sub_torque, PolledSubscription) and not (
+                self._loop is not None and self._loop.is_alive()):
+            self.sub_torque.destroy()
 
     # --- shared -------------------------------------------------------------------------------
     def _advance(self, tau: tuple[float, float]) -> None:

@@ -37,35 +37,43 @@ class Config:
     name: str
     deployment: str                 # 'separate' or 'composed'
     executor: str = 'events'        # ETHD_EXECUTOR
-    priority: int = 0               # ETHD_RT_PRIORITY (SCHED_FIFO; 0: normal)
+    #: ETHD_RT_PRIORITY (SCHED_FIFO; 0: normal; None: unset, the nodes' own: the sim and the
+    #: controller ask for ethd_ros.node_main.LOOP_PRIORITY in real time)
+    priority: int | None = None
     recorder_nice: int = 0
     local_bus: bool = True
 
     @property
     def env(self) -> dict[str, str]:
         """The environment variables of the processes."""
-        return {'ETHD_EXECUTOR': self.executor, 'ETHD_RT_PRIORITY': str(self.priority)}
+        env = {'ETHD_EXECUTOR': self.executor}
+        if self.priority is not None:
+            env['ETHD_RT_PRIORITY'] = str(self.priority)
+        return env
 
     def describe(self) -> str:
         """One line."""
         return (f'{self.deployment}, {self.executor} executor'
-                + (f', SCHED_FIFO {self.priority}' if self.priority else '')
+                + (f', SCHED_FIFO {self.priority}' if self.priority else
+                   ', normal priority' if self.priority == 0 else ', SCHED_FIFO for sim and '
+                   'controller (their default)')
                 + ('' if self.local_bus or self.deployment != 'composed' else ', no local bus')
                 + (f', recorder nice {self.recorder_nice}' if self.recorder_nice else ''))
 
 
 #: The first design: a process per node, rclpy's default executor, normal priority.
-BASELINE = Config('baseline', 'separate', executor='single')
+BASELINE = Config('baseline', 'separate', executor='single', priority=0)
 #: What ``ethd up --realtime`` does on this machine (2 cores: composed).
 CANDIDATE = Config('candidate', 'composed', priority=20, recorder_nice=5)
-#: The five nodes as ``ros2 run`` starts them: a process each, normal priority.
+#: The five nodes as ``ros2 run`` starts them: a process each (the sim and the controller ask
+#: for SCHED_FIFO themselves in real time).
 SEPARATE = Config('separate', 'separate')
 #: One lever at a time, from the baseline to the candidate (``ethd bench --realtime --levers``).
 LEVERS = (
     BASELINE,
-    Config('events', 'separate'),
-    Config('composed_dds', 'composed', local_bus=False),
-    Config('composed', 'composed'),
+    Config('events', 'separate', priority=0),
+    Config('composed_dds', 'composed', priority=0, local_bus=False),
+    Config('composed', 'composed', priority=0),
     Config('composed_fifo', 'composed', priority=20),
     CANDIDATE,
 )

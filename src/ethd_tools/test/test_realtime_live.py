@@ -93,14 +93,19 @@ def test_realtime_estimator_stopped_and_restarted(ros, tmp_path, how):
             else:
                 est.proc.kill()
                 est.proc.wait()
+        gone = time.time()  # stamps are the system clock in real time
         obs.spin(1.0)
+        # the last finger state reached the controller by then (it may be newer than the last
+        # this observer, a process at normal priority, was given: no stamp of it is used)
         last_finger = max(_stamp(m) for _, m in obs.got['/ethd/finger'])
-        after = [s for s in obs.states() if _stamp(s) > last_finger]
+        assert last_finger <= gone
+        after = [s for s in obs.states() if _stamp(s) > gone]
         stale = [s for s in after if s.status == ControllerState.STATUS_STALE]
         assert stale, 'the controller never noticed the estimator had gone'
         limit = WIDE_GUARD_SLOW['ethd_controller']['stale_timeout']
-        assert _stamp(stale[0]) - last_finger <= limit + 0.010
-        nonzero_late = [s for s in after if _stamp(s) > last_finger + limit + 0.010 and
+        margin = 0.05  # delivery of what was sent before the stop, and the tick's period
+        assert _stamp(stale[0]) - gone <= limit + margin
+        nonzero_late = [s for s in after if _stamp(s) > gone + limit + margin and
                         (s.torque[0] != 0.0 or s.torque[1] != 0.0)]
         assert not nonzero_late, 'torque commanded from a stale finger estimate'
         restarted = start('ethd_estimator', 'estimator',
