@@ -47,6 +47,13 @@ from typing import NamedTuple
 
 from ethd_controller import laws
 from ethd_controller.control_law import ControlLaw, LawInputs, get_law, law_names
+from ethd_controller.force_bound import (
+    FORCE_LIMIT,
+    FORCE_LIMIT_RANGE,
+    GAIN_RAMP,
+    GainRamp,
+    limit_force,
+)
 from ethd_controller.passivity import (
     VERDICT_IDLE,
     VERDICT_INVALID,
@@ -137,6 +144,8 @@ class ControllerParams:
     radius_confidence: float = 0.9              # confidence needed to use the estimate
     passivity_control: bool = False             # Hannaford-Ryu passivity controller on
     passivity_damping_max: float = 20.0         # N.s/m, its damping limit
+    force_limit: float = FORCE_LIMIT            # N, largest |J^-T tau| (force_bound)
+    gain_ramp: float = GAIN_RAMP                # s, run-time gain changes ramp in over this
 
     def validated(self) -> ControllerParams:
         """
@@ -187,7 +196,9 @@ class ControllerParams:
         checks = (('radius_max_residual', RADIUS_RESIDUAL_RANGE, False),
                   ('radius_filter_tau', (1e-4, 10.0), False),
                   ('radius_confidence', (0.0, 1.0), True),
-                  ('passivity_damping_max', PASSIVITY_DAMPING_RANGE, False))
+                  ('passivity_damping_max', PASSIVITY_DAMPING_RANGE, False),
+                  ('force_limit', FORCE_LIMIT_RANGE, False),
+                  ('gain_ramp', (0.0, 10.0), False))
         for name, (lo, hi), open_lo in checks:
             v = getattr(self, name)
             ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) \
@@ -331,6 +342,8 @@ class Controller:
                                            p.passivity_damping_max)
         self._guard = TimingGuard(self._delay_bound(p), p.dt, p.timing_window,
                                   p.timing_recover, p.torque_ramp)
+        self._ramp = GainRamp()
+        self._in_use = self.params  # the parameters of the last tick (ramped gains)
         self._resume: int | None = None  # status of the last tick if it was not OK
         self._zero_ticks = 0  # zero-torque ticks in a row before it
 
@@ -362,6 +375,7 @@ class Controller:
                 (self.params.mode, self.params.tracking_frame, self.params.derivative):
             self._diff_prev = None  # and the differences
         was = self.params.finger_radius_source
+        self._ramp.start(self._in_use, new, new.gain_ramp, new.dt)
         self.params, self._law = new, law
         self._radius.configure(new.radius_gate(), new.dt)
         if new.finger_radius_source != was:  # the estimate runs only while in use
@@ -414,6 +428,8 @@ class Controller:
         would otherwise come at once), so control resumes over ``torque_ramp`` s.
         """
         verdict = self._guard.update(inp.period, inp.joint_age)
+        self._in_use = self._ramp.apply(self.params)
+        self._ramp.tick()
         out = self._step(inp)
         if out.status != STATUS_OK:
             self._resume = out.status
@@ -462,8 +478,16 @@ class Controller:
                               inp.finger), stale
         return None, stale
 
-    def _step(self, inp: ControlInputs) -> ControlOutput:
+    def _bounded(self, jac: tuple[float, float, float, float],
+                 raw: tuple[float, float]) -> tuple[float, float]:
+        """``raw`` within the Cartesian force limit, then each joint's torque limit."""
         p = self.params
+        tau, _ = limit_force(jac, raw, p.force_limit)
+        lim = p.torque_limit
+        return (min(max(tau[0], -lim), lim), min(max(tau[1], -lim), lim))
+
+    def _step(self, inp: ControlInputs) -> ControlOutput:
+        p = self._in_use
         nan2 = (math.nan, math.nan)
         # every age in [-tolerance, limit] (a NaN fails both): nothing refused, nothing stale
         s_lim, skew = p.stale_timeout, -SKEW_TOLERANCE
@@ -534,8 +558,7 @@ class Controller:
         tau_t = (gain * tau_t[0], gain * tau_t[1])
         tau_e = laws.transpose_mul(jac, fe)
         raw = (tau_t[0] + tau_e[0], tau_t[1] + tau_e[1])
-        lim = p.torque_limit
-        tau = (min(max(raw[0], -lim), lim), min(max(raw[1], -lim), lim))
+        tau = self._bounded(jac, raw)
         if not _finite(*tau):
             return self._zero(STATUS_INVALID, 'torque computed NaN/inf', ring, inp.finger)
         # the passivity observer on the port: the device's force J^-T tau and V_r
@@ -545,7 +568,7 @@ class Controller:
         if ps.damping > 0.0:  # the passivity controller: F_pc = -alpha V_r through J^T
             tau_pc = laws.transpose_mul(jac, ps.force)
             raw = (raw[0] + tau_pc[0], raw[1] + tau_pc[1])
-            tau = (min(max(raw[0], -lim), lim), min(max(raw[1], -lim), lim))
+            tau = self._bounded(jac, raw)
             if not _finite(*tau):  # cannot happen with a finite alpha; never a wrong force
                 return self._zero(STATUS_INVALID, 'torque computed NaN/inf', ring, inp.finger)
         if ps.verdict == VERDICT_INVALID:

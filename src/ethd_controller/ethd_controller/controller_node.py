@@ -60,6 +60,7 @@ from ethd_controller.controller import (
     ControllerParams,
     ControlOutput,
 )
+from ethd_controller.force_bound import FORCE_LIMIT_RANGE
 from ethd_controller.local_world import LocalWorld, WorldAt, control_inputs
 from ethd_controller.radius_estimate import RADIUS_SOURCES
 from ethd_device.device import CONTROL_RATE, SENSOR_RATE, DeviceParams
@@ -70,7 +71,7 @@ from ethd_device.ring_sensors import latency_ticks
 from ethd_device.step_inputs import MODEL_DELAY_STEPS, finger_due, model_due
 from ethd_estimator.estimator import FingerSnapshot
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
-from ethd_ros.node_main import run_node
+from ethd_ros.node_main import LOOP_PRIORITY, run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.qos import stream_qos
 from ethd_ros.ready import ReadyAnnouncer
@@ -157,6 +158,11 @@ PARAMS = [
     Param('passivity_damping_max', D.passivity_damping_max, "N.s/m, the passivity "
           "controller's damping limit", lo=PASSIVITY_DAMPING_RANGE[0],
           hi=PASSIVITY_DAMPING_RANGE[1]),
+    Param('force_limit', D.force_limit, 'N, the largest force the device puts on the ring '
+          '(|J^-T tau|, whatever the law asks: the torque is scaled down, direction kept, and '
+          'the state says saturated)', lo=FORCE_LIMIT_RANGE[0], hi=FORCE_LIMIT_RANGE[1]),
+    Param('gain_ramp', D.gain_ramp, 's, a gain set at run time (k_t, b_t, k_e, b_e, '
+          'beta_floor) comes in linearly over this (0: at once)', lo=0.0, hi=10.0),
     Param('rate', float(CONTROL_RATE), "Hz, control rate (the sim's step rate: sets the "
           'period of the filtered differences)', lo=1.0, hi=100000.0, read_only=True),
     Param('sensor_rate', float(SENSOR_RATE), 'Hz, scan rate of the ring driver (lockstep: '
@@ -232,6 +238,8 @@ class ControllerNode(Node):
         self.ctl = Controller(controller_params(p.values))
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
+        # real time: the haptic loop's process asks for SCHED_FIFO (ethd_ros.node_main)
+        self.loop_priority = 0 if self.lockstep else LOOP_PRIORITY
         self.world = LocalWorld()
         # wall-clock arrival of the finger state and of the model in use (real time)
         self._arrived: dict[str, float] = {}

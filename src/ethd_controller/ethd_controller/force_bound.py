@@ -1,0 +1,96 @@
+"""
+Bounds on what the controller can command: a Cartesian force limit, and gains that ramp.
+
+Pure Python (no rclpy).
+
+- **Force limit.** The force the device puts on the ring (and through it on the finger) is
+  F = J^-T tau. Whatever the law, the delay or a fault upstream asks, the torque is scaled down
+  (direction kept) so that |F| <= ``force_limit`` before each joint's saturation. The default,
+  8 N, is 1.5 times the largest F_e of the paper's four experiments in either hardware profile
+  (5.3 N, headless) and under the 9 N the fault soak holds the finger to: the rendering of the
+  paper's scenes never meets it, a limit cycle or a deep push does.
+- **Gain ramps.** A gain set at run time (k_t, b_t, k_e, b_e, beta_floor) comes in linearly over
+  ``gain_ramp`` s from the value in use, as a scene change does: a stiffer wall set while the
+  finger presses on it does not jump the torque in one tick. A change during a ramp starts a new
+  one from where the gains are.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+import math
+from typing import Any
+
+from ethd_controller import laws
+
+#: the gains that ramp in (the others, e.g. radii and timeouts, take effect at once)
+RAMPED = ('k_t', 'b_t', 'k_e', 'b_e', 'beta_floor')
+#: N, the default Cartesian force limit
+FORCE_LIMIT = 8.0
+#: N, range of ``force_limit``
+FORCE_LIMIT_RANGE = (0.1, 100.0)
+#: s, the default gain ramp
+GAIN_RAMP = 0.5
+
+
+def limit_force(jac: tuple[float, float, float, float], tau: tuple[float, float],
+                limit: float) -> tuple[tuple[float, float], bool]:
+    """
+    ``tau`` scaled so that the Cartesian force J^-T tau is at most ``limit`` (N) in norm.
+
+    :return: (the torque, whether it was scaled).
+    """
+    fx, fy = laws.transpose_solve(jac, tau)
+    norm = math.hypot(fx, fy)
+    if not norm > limit:  # also for NaN: the caller refuses non-finite torques
+        return tau, False
+    k = limit / norm
+    return (k * tau[0], k * tau[1]), True
+
+
+def _mix(a: Any, b: Any, w: float) -> Any:
+    if isinstance(a, tuple):
+        return tuple(x + w * (y - x) for x, y in zip(a, b))
+    return a + w * (b - a)
+
+
+class GainRamp:
+    """The gains in use while a run-time change ramps in (one :meth:`tick` per control tick)."""
+
+    def __init__(self) -> None:
+        """No ramp running."""
+        self._from: dict[str, Any] = {}
+        self._ticks = 0
+        self._done = 0
+
+    @property
+    def running(self) -> bool:
+        """A change is still ramping in."""
+        return self._done < self._ticks
+
+    def start(self, in_use: Any, new: Any, duration: float, dt: float) -> None:
+        """
+        Ramp from the gains in use to ``new``'s over ``duration`` s.
+
+        :param in_use: the parameters the last tick ran with (:meth:`apply`'s result).
+        :param new: the new parameters (ControllerParams).
+        """
+        changed = {n: getattr(in_use, n) for n in RAMPED if getattr(in_use, n) != getattr(new, n)}
+        ticks = int(round(duration / dt)) if duration > 0 else 0
+        if not changed or ticks <= 0:
+            self._from, self._ticks, self._done = {}, 0, 0
+            return
+        self._from, self._ticks, self._done = changed, ticks, 0
+
+    def tick(self) -> None:
+        """One control period has passed."""
+        if self._done < self._ticks:
+            self._done += 1
+
+    def apply(self, params: Any) -> Any:
+        """``params`` with the ramped gains as they are at this tick."""
+        if not self.running:
+            return params
+        w = self._done / self._ticks
+        return replace(params, **{n: _mix(v, getattr(params, n), w)
+                                  for n, v in self._from.items()})
