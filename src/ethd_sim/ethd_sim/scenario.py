@@ -5,7 +5,9 @@ A scenario file holds ``name``, ``description``, ``duration`` (s), ``seed``, and
 ``controller`` (fields of ControllerParams, e.g. mode, finger_radius), ``estimator``
 (EstimatorConfig: method, accel_std, meas_std, min_sensors), ``finger`` (FingerParams: the
 true radius and the operator's impedance), ``physics`` (PhysicsParams), ``sensors``
-(``noise``: bool), ``trajectory`` (list of [t, x, y] waypoints, s and m, base frame) and
+(``noise``: bool), ``delay`` (transport delays between the controller and the drive:
+``torque``, ``jitter``, ``drop``, ``sensing``, see :mod:`ethd_sim.transport_delay`),
+``trajectory`` (list of [t, x, y] waypoints, s and m, base frame) and
 ``scene`` (objects and the optional ``blend_radius``, see ethd_virtual_env.scene), or instead
 of ``trajectory`` a ``path`` (2-D lines, arcs and holds timed by a speed and an acceleration
 limit, see :mod:`ethd_sim.paths`), optionally ``profile`` (a hardware profile of
@@ -47,6 +49,7 @@ from ethd_sim.paths import PATH_RANGES, Path2D, path_from_dict
 from ethd_sim.physics import FingerParams, PhysicsParams
 from ethd_sim.profiles import PROFILES, merge_under, profile_data
 from ethd_sim.trajectory import Trajectory
+from ethd_sim.transport_delay import DelayParams
 from ethd_virtual_env.scene import BLEND_RADIUS_RANGE, Scene, scene_from_dict
 
 PAPER_SCENARIOS = ('fig09_switch', 'fig10_switch_over', 'fig11_switch_under', 'fig12_smooth')
@@ -56,6 +59,7 @@ _SECTIONS = {
     'estimator': EstimatorConfig,
     'finger': FingerParams,
     'physics': PhysicsParams,
+    'delay': DelayParams,
 }
 _TOP = {'name', 'description', 'duration', 'seed', 'sensors', 'trajectory', 'scene',
         'profile', 'loop', 'path', *_SECTIONS}
@@ -123,6 +127,10 @@ RANGES: dict[str, tuple[float, float]] = {
     'physics.dt': _PERIOD,
     'sensors.noise_scale': (0.0, 100.0),
     'sensors.latency': (0.0, 0.1),
+    'delay.torque': (0.0, 0.5),
+    'delay.jitter': (0.0, 0.5),
+    'delay.drop': (0.0, 1.0),
+    'delay.sensing': (0.0, 0.5),
     'scene.blend_radius': BLEND_RADIUS_RANGE,  # checked by ethd_virtual_env.scene
     **PATH_RANGES,                             # checked by ethd_sim.paths
 }
@@ -148,6 +156,7 @@ class Scenario:
     sensor_noise_scale: float = 1.0  # x the count noise of the sensor model
     sensor_latency: float = 0.0    # s from a scan's sampling to its delivery
     loop: bool = False    # the sim node replays the trajectory every ``duration`` s
+    delay: DelayParams = DelayParams()  # transport delays controller <-> drive
 
 
 def scenario_dir() -> Path:
@@ -354,6 +363,7 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
         sensor_noise_scale=sensing['noise_scale'],
         sensor_latency=sensing['latency'],
         loop=loop,
+        delay=_section('delay', DelayParams, data.get('delay')),
     )
 
 

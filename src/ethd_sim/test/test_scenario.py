@@ -30,6 +30,9 @@ def test_overrides_apply():
     assert s.controller.mode == 'smooth'
     assert s.finger.radius == 0.009
     assert s.duration == 2.0
+    d = load_scenario('fig09_switch', ['delay.torque=0.006', 'delay.drop=0.05']).delay
+    assert (d.torque, d.jitter, d.drop, d.sensing) == (0.006, 0.0, 0.05, 0.0)
+    assert load_scenario('fig09_switch').delay.torque == 0.0  # no delay unless set
 
 
 @pytest.mark.parametrize('override,match', [
@@ -40,6 +43,8 @@ def test_overrides_apply():
     ('controller.k_t=[1]', 'controller.k_t'),
     ('duration=-1', 'duration'),
     ('noequals', 'key=value'),
+    ('delay.bogus=1', 'delay.bogus'),
+    ('delay.drop=often', 'delay.drop'),
 ])
 def test_bad_override_names_the_key(override, match):
     with pytest.raises(ConfigError, match=match):
@@ -65,6 +70,8 @@ BAD_OVERRIDES = [
     'controller.torque_limit=50', 'controller.dx_filter_hz=0', 'controller.ring_radius=0.5',
     'controller.finger_radius=0.05', 'controller.stale_timeout=0', 'controller.k_t=[1e9, 1]',
     'controller.alpha=0', 'controller.beta_floor=2',
+    'delay.torque=-0.001', 'delay.torque=1', 'delay.jitter=-1', 'delay.drop=1.5',
+    'delay.drop=-0.1', 'delay.sensing=0.6',
 ]
 
 
