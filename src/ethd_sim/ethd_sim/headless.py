@@ -8,9 +8,12 @@ environment makes its local model of the scene around that state (``ethd/contact
 step k + 1); the controller extrapolates the newest finger state to k, evaluates the newest
 model there (:mod:`ethd_controller.local_world`, which state and model:
 :mod:`ethd_device.step_inputs`) and computes the torques; the sim integrates one period with
-them. Everything each node would publish is logged in a :class:`RunLog`: the 1 kHz topics tick
-by tick, the finger states and contacts as streams of their own, through the one schema
-(:mod:`ethd_bag.schema`).
+the torque the drive applies. With a scenario's ``delay`` the torques and the joint states go
+through the links of :mod:`ethd_sim.transport_delay`, as in the sim node: the controller and
+the estimator see step k - round(delay.sensing / dt)'s joint state, the drive applies the
+command the torque link releases at k. Everything each node would publish is logged in a
+:class:`RunLog`: the 1 kHz topics tick by tick, the finger states and contacts as streams of
+their own, through the one schema (:mod:`ethd_bag.schema`).
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ from ethd_device.step_inputs import MODEL_DELAY_STEPS
 from ethd_estimator.estimator import FingerEstimator, FingerSnapshot, Scan, finger_at
 from ethd_sim.physics import Physics
 from ethd_sim.scenario import Scenario
+from ethd_sim.transport_delay import sensing_link, torque_link
 from ethd_virtual_env.local_model import DEFAULT_REACH, LocalModel, build_model
 from ethd_virtual_env.scene import Contact
 
@@ -140,6 +144,8 @@ def run(scn: Scenario) -> RunLog:
     fr_env = scn.controller.finger_radius
     method = scn.estimator.method
     out = phys.output()
+    drive = torque_link(scn.delay, dt, scn.seed)  # controller -> drive
+    sensed = sensing_link(scn.delay, dt, out)      # drive -> controller: joint_states
     lag = latency_ticks(scn.sensor_latency, 1.0 / dt)
     pending: deque[tuple[int, Scan]] = deque()  # scans sampled, not yet delivered
     models: deque[tuple[int, LocalModel]] = deque()  # models made, not yet in use
@@ -148,7 +154,8 @@ def run(scn: Scenario) -> RunLog:
     for k in range(n):
         t = k * dt
         tw = (k * step_ns) * 1e-9   # the time the finger states and models carry
-        q, dq = out.q_meas, out.dq_meas
+        js = sensed.step(k, out)  # the joint state published at k
+        q, dq = js.q_meas, js.dq_meas
         ring, jac = fk_jacobian(geom, *q)
         ring_vel = (jac[0] * dq[0] + jac[1] * dq[1], jac[2] * dq[0] + jac[3] * dq[1])
         if scan_due(k, 1.0 / dt):
@@ -169,7 +176,7 @@ def run(scn: Scenario) -> RunLog:
         w = world.at(tw, ring, ring_vel)
         co = controller.step(control_inputs(q, dq, w, **world.ages()))
         log.add(k, t, {
-            'joint_states': {'position': q, 'velocity': dq, 'effort': out.effort},
+            'joint_states': {'position': q, 'velocity': dq, 'effort': js.effort},
             'ethd/controller_state': controller_fields(co) | world_fields(w, ring_r),
             'ethd/joint_torques': {'effort': co.torque},
             'ethd/finger_truth': {
@@ -178,7 +185,7 @@ def run(scn: Scenario) -> RunLog:
                 'position_ring': (out.finger[0] - out.ring[0], out.finger[1] - out.ring[1]),
                 'ring_position': out.ring, 'reference': out.reference},
         })
-        out = phys.step(co.torque)
+        out = phys.step(drive.step(k, co.torque))
     return RunLog(scn, log.columns, log.labels,
                   {FINGER.name: fingers.arrays(), CONTACT.name: contacts.arrays()},
                   np.array(scans_t),
