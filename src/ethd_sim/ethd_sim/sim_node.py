@@ -55,6 +55,7 @@ from ethd_sim.scenario import load_scenario
 from ethd_sim.sim_target_input import TargetInput
 from ethd_sim.sim_tf import RingTf
 from ethd_sim.trajectory import LoopedTrajectory
+from ethd_sim.transport_delay import sensing_link, torque_link
 
 #: The scenario of ``scenario:=''``: the paper's wall, the target from a topic.
 INTERACTIVE = 'interactive'
@@ -112,6 +113,8 @@ class SimNode(Node):
         self.n_steps = math.inf if endless else int(round(self.scn.duration / self.dt)) + 1
         self.k = 0
         self.out: SimOutput = self.phys.output()
+        self.drive = torque_link(self.scn.delay, self.dt, self.scn.seed)  # the scenario's delay
+        self.sensed = sensing_link(self.scn.delay, self.dt, self.out)
         self.done = False
         self.bad_torques = 0
         self._warn_torque = Throttled(self.get_logger().warning, 1.0)
@@ -172,7 +175,7 @@ class SimNode(Node):
             return
         if to_ns(msg.header.stamp) != step_stamp(self.k, self.dt):
             return  # a re-sent torque of an earlier step
-        self._advance(tau or (0.0, 0.0))
+        self._advance(self.drive.step(self.k, tau or (0.0, 0.0)))
         if not self.done:
             self._publish()
 
@@ -231,7 +234,7 @@ class SimNode(Node):
                     self.overruns += lost
                     deadline += lost * self.dt
                 fresh = time.monotonic() - self._torque_wall <= self.params['torque_timeout']
-                self._advance(self._torque if fresh else (0.0, 0.0))
+                self._advance(self.drive.step(self.k, self._torque if fresh else (0.0, 0.0)))
                 if not self.done:
                     self._publish()
         except Exception:  # the context went down under a publish: a stop, not a failure
@@ -285,8 +288,9 @@ class SimNode(Node):
         if self.pub_clock is not None:
             self.pub_clock.publish(Clock(clock=from_ns(ns)))
         hdr = header(ns, 'base')
-        js = M.JointState(header=hdr, name=list(JOINT_NAMES), position=np.array(o.q_meas, float),
-                          velocity=np.array(o.dq_meas, float), effort=np.array(o.effort, float))
+        s = self.sensed.step(self.k, o)  # the joint state of step k - the sensing delay
+        js = M.JointState(header=hdr, name=list(JOINT_NAMES), position=np.array(s.q_meas, float),
+                          velocity=np.array(s.dq_meas, float), effort=np.array(s.effort, float))
         truth = M.FingerTruth(
             header=hdr, seq=self.k, position=point(*o.finger), velocity=vec(*o.finger_vel),
             radius=float(self.scn.finger.radius), contact_force=vec(*o.contact_force),
