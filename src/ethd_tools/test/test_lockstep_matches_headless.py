@@ -1,4 +1,4 @@
-"""Lockstep runs of the four paper scenarios through the graph reproduce the headless runner."""
+"""Lockstep runs through the graph reproduce the headless runner, with and without delays."""
 
 import math
 
@@ -7,7 +7,11 @@ import pytest
 
 from ethd_analysis.report import MATCH_TOLERANCE, compare_runs
 from ethd_bringup.experiment import run_graph
-from ethd_sim.scenario import PAPER_SCENARIOS
+from ethd_sim.headless import run
+from ethd_sim.scenario import PAPER_SCENARIOS, load_scenario
+
+#: every delay key: the torque path late, jittered and lossy, the joint states late
+DELAYED = ('delay.torque=0.006', 'delay.jitter=0.002', 'delay.drop=0.05', 'delay.sensing=0.002')
 
 
 @pytest.fixture(scope='module')
@@ -46,3 +50,15 @@ def test_every_step_matches_headless(graph_runs, paper_runs, name):
     for topic in ('/joint_states', '/ethd/controller_state', '/ethd/joint_torques',
                   '/ethd/finger_truth', '/clock'):
         assert rec.counts[topic] == 4501, topic
+
+
+def test_a_delayed_run_matches_headless_step_by_step(tmp_path):
+    _, rec, _ = run_graph('fig12_smooth', tmp_path, list(DELAYED), 'mcap', 'lockstep')
+    ref = run(load_scenario('fig12_smooth', list(DELAYED))).ticks
+    c = compare_runs(rec, ref)
+    assert c['steps'] == c['steps_ref'] == 4501
+    assert c['max_tau_nm'] == 0.0, c  # the commanded torque, step by step
+    # the torque the drive applied (through the torque link) and the delayed joint states
+    for col in ('effort1', 'effort2', 'q1', 'q2', 'dq1', 'dq2', 'fc_x', 'fc_y'):
+        assert np.array_equal(rec.columns[col], ref[col]), col
+    assert not np.array_equal(ref['effort1'][1:], ref['cmd_tau1'][:-1])  # it was delayed
