@@ -237,9 +237,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_soak(args: argparse.Namespace) -> int:
+    if args.deployment and not args.faults:
+        from ethd_device.errors import ConfigError
+        raise ConfigError('--deployment is an option of the fault soak: add --faults')
     if args.faults:
-        from ethd_tools.soak_faults import soak_faults
-        res = soak_faults(args.minutes, Path(args.out) if args.out else None)
+        from ethd_tools.soak_faults import DEFAULT_DEPLOYMENT, soak_faults
+        res = soak_faults(args.minutes, Path(args.out) if args.out else None,
+                          deployment=args.deployment or DEFAULT_DEPLOYMENT)
         tail = [f"whole run: {json.dumps(res['whole_run'])}", f"figure: {res['figure']}"]
     else:
         from ethd_tools.bench_realtime import soak
@@ -430,6 +434,12 @@ def build_parser() -> argparse.ArgumentParser:
     so.add_argument('--faults', action='store_true',
                     help='inject faults on a schedule (estimator killed and hung, bad '
                     'messages, a CPU hog) and report per fault what the controller did')
+    from ethd_tools.soak_faults import DEFAULT_DEPLOYMENT, DEPLOYMENTS
+    so.add_argument('--deployment', choices=tuple(DEPLOYMENTS), default=None,
+                    help='with --faults: the graph soaked (default '
+                    f'{DEFAULT_DEPLOYMENT}: composed, the estimator in a process of its own; '
+                    'composed: the four nodes in one process, which the estimator faults '
+                    'hit; separate: a process per node)')
     so.set_defaults(func=_cmd_soak)
     sw = sub.add_parser('sweep', help='a grid of headless runs: the paper claims per point')
     sw.add_argument('grid', nargs='?', metavar='KEY=V1,V2,...',

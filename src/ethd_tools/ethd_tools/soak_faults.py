@@ -3,13 +3,24 @@ The fault soak: faults injected on a schedule into the real-time graph, and what
 
 Per fault: what the controller did, and whether any force was unsafe.
 
-The graph is the benchmark's candidate (composed, EventsExecutor, SCHED_FIFO, recorder at
-nice 5) with the estimator in a process of its own, so that it can be killed; the scenario is
-``fig12_smooth`` looped (the finger approaches the wall, presses, leaves, every 4.5 s). Every
-:data:`CYCLE` s the faults of :data:`FAULTS` come in turn:
+The graph is one of :data:`DEPLOYMENTS` (``ethd soak --faults --deployment NAME``):
 
-- ``estimator killed``: SIGKILL, restarted 3 s later (a crashed node);
-- ``estimator hung``: SIGSTOP for 2 s, then SIGCONT (a node that stops answering);
+- ``estimator-apart`` (default): the benchmark's candidate (composed, EventsExecutor,
+  SCHED_FIFO, recorder at nice 5) with the estimator in a process of its own at normal
+  priority, so that it alone can be killed;
+- ``composed``: the candidate as ``ethd up --realtime`` runs it on 2 cores, the four nodes in
+  one process: the estimator faults hit that process, the controller with it (the drive's
+  watchdog, the sim's ``torque_timeout``, is then what zeroes the torque);
+- ``separate``: a process per node, normal priority, recorder at nice 5 (as ``ros2 run``
+  starts them; on 2 cores it does not hold the loop, see the known limits).
+
+The scenario is ``fig12_smooth`` looped (the finger approaches the wall, presses, leaves,
+every 4.5 s). Every :data:`CYCLE` s the faults of :data:`FAULTS` come in turn:
+
+- ``estimator killed``: SIGKILL of the process that holds the estimator, restarted 3 s later
+  with the same command line (a crashed node);
+- ``estimator hung``: SIGSTOP of that process for 2 s, then SIGCONT (a node that stops
+  answering);
 - ``bad messages``: a second process publishes, at 1 kHz for 2 s, finger estimates holding
   NaN and contacts with a normal of length 5 on the controller's inputs (a second graph, a
   misbehaving tool);
@@ -18,13 +29,16 @@ nice 5) with the estimator in a process of its own, so that it can be killed; th
 Afterwards the bag is read back and, per fault, from its start to 2 s after its end: the
 ticks by controller status, how long after the start the first refused tick came, how long
 after the end control was back (100 OK ticks in a row), the ticks with a nonzero torque while
-the status was not OK (unsafe: must be 0), the largest contact force on the finger against the
-largest of the fault-free time, and the longest gap between two controller states.
+the status was not OK (unsafe: must be 0), the largest force on the finger in the window and
+in the fault-free time, and the longest gap between two controller states. The forces on the
+finger are the sim's ground truth, every ``ethd/finger_truth`` message of the bag (one per sim
+step), not only those of the steps the controller ticked at: while a fault stops the controller
+the finger is still pushed, and that is what counts.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import json
 import math
 import os
@@ -38,7 +52,8 @@ from typing import Any
 
 import numpy as np
 
-from ethd_bag.schema import STATUS_NAMES
+from ethd_bag.schema import FINGER_TRUTH, STATUS_NAMES
+from ethd_tools.bench_realtime import CANDIDATE, SEPARATE, Config
 
 #: the scenario the soak plays, and how: looped, the sim replaying it every ``duration`` s of
 #: the scenario (4.5 s), endless (the soak stops it). Setting the soak's length as
@@ -55,6 +70,27 @@ CYCLE = 120.0
 AFTER = 2.0
 #: OK ticks in a row that count as control being back
 BACK_OK = 100
+
+
+@dataclass(frozen=True)
+class Deployment:
+    """How the soak's graph runs, and which process the estimator faults hit."""
+
+    config: Config                  # deployment, executor, scheduling, recorder nice
+    own: tuple[str, ...] = ()       # composed: executables in a process of their own
+    target: str = 'estimator'       # the process (executable) killed and stopped
+    note: str = ''                  # said in the report
+
+
+#: ``ethd soak --faults --deployment NAME``
+DEPLOYMENTS = {
+    'estimator-apart': Deployment(CANDIDATE, ('estimator',), 'estimator',
+                                  'estimator in its own process'),
+    'composed': Deployment(CANDIDATE, (), 'composed',
+                           'the estimator faults hit the composed process'),
+    'separate': Deployment(replace(SEPARATE, recorder_nice=5), (), 'estimator'),
+}
+DEFAULT_DEPLOYMENT = 'estimator-apart'
 
 _BAD_PUBLISHER = """
 import math, sys, time
@@ -92,6 +128,7 @@ class FaultEvent:
     name: str
     start: float
     end: float
+    process: str = ''   # the process it hit ('' for the bad messages and the hog)
 
 
 def schedule(minutes: float) -> list[tuple[str, float, float]]:
@@ -109,33 +146,37 @@ def schedule(minutes: float) -> list[tuple[str, float, float]]:
 class Injector:
     """Injects the faults into a running graph (``procs`` as :func:`start_graph` gave them)."""
 
-    def __init__(self, procs: list[Any], restart: Any) -> None:
+    def __init__(self, procs: list[Any], restart: Any, target: str = 'estimator') -> None:
         """
         Inject into ``procs``.
 
-        :param restart: starts the estimator again; returns its NodeProcess.
+        :param restart: starts a killed process again (its NodeProcess in, the new one out).
+        :param target: the name of the process that holds the estimator.
         """
-        self.procs, self.restart = procs, restart
+        self.procs, self.restart, self.target = procs, restart, target
 
     def _estimator(self) -> Any:
-        return next(p for p in self.procs if p.name == 'estimator')
+        return next(p for p in self.procs if p.name == self.target)
 
     def run(self, name: str, duration: float) -> FaultEvent:
         """Inject ``name`` for ``duration`` s (blocking); its window."""
         start = time.time()
+        hit = ''
         if name == 'estimator killed':
             est = self._estimator()
+            hit = est.name
             est.proc.kill()
             est.proc.wait()
             time.sleep(duration)
-            self.procs[self.procs.index(est)] = self.restart()
+            self.procs[self.procs.index(est)] = self.restart(est)
         elif name == 'estimator hung':
-            pid = self._estimator().proc.pid
-            os.kill(pid, signal.SIGSTOP)
+            est = self._estimator()
+            hit = est.name
+            os.kill(est.proc.pid, signal.SIGSTOP)
             try:
                 time.sleep(duration)
             finally:
-                os.kill(pid, signal.SIGCONT)
+                os.kill(est.proc.pid, signal.SIGCONT)
         elif name == 'bad messages':
             subprocess.run([sys.executable, '-c', _BAD_PUBLISHER, str(duration)],
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -147,26 +188,56 @@ class Injector:
                 h.wait(timeout=duration + 30)
         else:
             raise ValueError(f'unknown fault {name!r}')
-        return FaultEvent(name, start, time.time())
+        return FaultEvent(name, start, time.time(), hit)
 
 
-def analyse_fault(t: np.ndarray, status: np.ndarray, torque: np.ndarray, force: np.ndarray,
-                  ev: FaultEvent, baseline_force: float,
+def in_windows(t: np.ndarray, events: list[FaultEvent]) -> np.ndarray:
+    """Which of the times ``t`` (s since the epoch) fall in a fault's window (to AFTER)."""
+    inside = np.zeros(len(t), bool)
+    for ev in events:
+        inside |= (t >= ev.start) & (t <= ev.end + AFTER)
+    return inside
+
+
+def peak_force(truth_t: np.ndarray, truth_force: np.ndarray, mask: np.ndarray
+               ) -> tuple[float | None, float | None]:
+    """The largest finite force of the truth samples in ``mask``, N, and its time; or Nones."""
+    f = np.where(mask & np.isfinite(truth_force), truth_force, -np.inf)
+    if not len(f) or not np.isfinite(f.max()):
+        return None, None
+    i = int(np.argmax(f))
+    return round(float(f[i]), 2), float(truth_t[i])
+
+
+def analyse_fault(t: np.ndarray, status: np.ndarray, torque: np.ndarray,
+                  truth: tuple[np.ndarray, np.ndarray], ev: FaultEvent,
+                  fault_free_force: float | None,
                   reasons: list[str] | None = None) -> dict[str, Any]:
     """
     What the controller did around one fault (times in s since the epoch, one row per tick).
 
     :param torque: |tau|, the larger joint's, N.m, per tick.
-    :param force: |contact force on the finger|, N, per tick (NaN: no truth sample).
+    :param truth: the sim's ground truth, a row per message (one per sim step, ticked or not):
+        stamps (s since the epoch) and |contact force on the finger| (N).
+    :param fault_free_force: the largest of the fault-free time (N), reported beside.
     :param reasons: the status reason per tick; the four most frequent in the window are
         reported by their first words.
     """
     win = (t >= ev.start) & (t <= ev.end + AFTER)
     res: dict[str, Any] = {'fault': ev.name, 'start_s': ev.start, 'duration_s':
                            round(ev.end - ev.start, 2), 'ticks': int(win.sum())}
+    if ev.process:
+        res['process'] = ev.process
+    truth_t, truth_f = truth
+    twin = (truth_t >= ev.start) & (truth_t <= ev.end + AFTER)
+    peak, at = peak_force(truth_t, truth_f, twin)
+    res['truth_samples'] = int(twin.sum())
+    res['max_finger_force_n'] = peak
+    res['max_finger_force_after_s'] = None if at is None else round(at - ev.start, 3)
+    res['fault_free_max_finger_force_n'] = fault_free_force
     if not win.any():
         return {**res, 'note': 'no controller state recorded in the window'}
-    st, tq, fc, tt = status[win], torque[win], force[win], t[win]
+    st, tq, tt = status[win], torque[win], t[win]
     res['by_status'] = {STATUS_NAMES.get(int(k), str(k)): int(n)
                         for k, n in zip(*np.unique(st, return_counts=True))}
     bad = np.flatnonzero(st != 0)
@@ -189,11 +260,30 @@ def analyse_fault(t: np.ndarray, status: np.ndarray, torque: np.ndarray, force: 
     res['control_back_after_ms'] = back
     res['unsafe_ticks'] = int(np.sum((st != 0) & (tq > 0.0)))
     res['max_torque_nm'] = round(float(tq.max()), 3)
-    f = fc[np.isfinite(fc)]
-    res['max_contact_force_n'] = round(float(f.max()), 2) if len(f) else None
-    res['fault_free_max_contact_force_n'] = round(baseline_force, 2)
     res['longest_gap_ms'] = round(1e3 * float(np.diff(tt).max()), 1) if len(tt) > 1 else None
     return res
+
+
+def truth_forces(bag: Path, namespace: str = '') -> tuple[np.ndarray, np.ndarray]:
+    """
+    Every ``ethd/finger_truth`` message of a bag: stamps (s) and |contact force| (N).
+
+    :raises BagError: an unreadable bag, or one without the truth topic.
+    """
+    from ethd_bag.bag_read import load_messages
+    from ethd_bag.schema import resolve
+    from ethd_bag.typestore import typestore
+    topic = resolve(FINGER_TRUTH.name, namespace)
+    msgs, types = load_messages(bag, [topic])
+    store = typestore()
+    t = np.empty(len(msgs))
+    f = np.empty(len(msgs))
+    for i, (_, _, raw) in enumerate(msgs):
+        m = store.deserialize_cdr(raw, types[topic])
+        t[i] = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+        f[i] = math.hypot(m.contact_force.x, m.contact_force.y)
+    order = np.argsort(t, kind='stable')
+    return t[order], f[order]
 
 
 def analyse(bag: Path, events: list[FaultEvent]) -> dict[str, Any]:
@@ -204,20 +294,22 @@ def analyse(bag: Path, events: list[FaultEvent]) -> dict[str, Any]:
     t = rec.t0 + c['t']
     status = np.nan_to_num(c['status'], nan=-1).astype(int)
     torque = np.maximum(np.abs(c['tau1']), np.abs(c['tau2']))
-    force = np.hypot(c['fc_x'], c['fc_y'])
-    in_fault = np.zeros(len(t), bool)
-    for ev in events:
-        in_fault |= (t >= ev.start) & (t <= ev.end + AFTER)
-    free = ~in_fault & np.isfinite(force)
-    base = float(force[free].max()) if free.any() else math.nan
+    truth_t, truth_f = truth_forces(bag, rec.namespace)
+    in_fault = in_windows(t, events)
+    free_peak, free_at = peak_force(truth_t, truth_f, ~in_windows(truth_t, events))
     reasons = rec.labels.get('status_reason', [])
-    faults = [analyse_fault(t, status, torque, force, ev, base, reasons) for ev in events]
+    faults = [analyse_fault(t, status, torque, (truth_t, truth_f), ev, free_peak, reasons)
+              for ev in events]
     whole = {'ticks': len(t), 'duration_s': round(float(t[-1] - t[0]), 1) if len(t) else 0.0,
+             'truth_samples': len(truth_t),
              'unsafe_ticks': int(np.sum((status != 0) & (torque > 0.0))),
              'ok_percent_fault_free': round(100.0 * float(np.mean(status[~in_fault] == 0)), 2)
              if (~in_fault).any() else None,
-             'fault_free_max_contact_force_n': round(base, 2)}
-    return {'faults': faults, 'whole_run': whole, 't': t, 'status': status, 'force': force}
+             'fault_free_max_finger_force_n': free_peak,
+             'fault_free_max_finger_force_at_s': None if free_at is None or not len(t)
+             else round(free_at - t[0], 3)}
+    return {'faults': faults, 'whole_run': whole, 't': t, 'status': status,
+            'truth_t': truth_t, 'force': truth_f}
 
 
 def figure(res: dict[str, Any], events: list[FaultEvent], path: Path) -> None:
@@ -228,8 +320,8 @@ def figure(res: dict[str, Any], events: list[FaultEvent], path: Path) -> None:
     t0 = res['t'][0] if len(res['t']) else 0.0
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(12, 5.5),
                                  gridspec_kw={'height_ratios': [3, 1]})
-    a1.plot(res['t'] - t0, res['force'], lw=0.5, color='#1f77b4')
-    a1.set_ylabel('contact force on the finger (N)')
+    a1.plot(res['truth_t'] - t0, res['force'], lw=0.5, color='#1f77b4')
+    a1.set_ylabel('force on the finger (N)')
     a2.plot(res['t'] - t0, res['status'], lw=0.6, color='#d62728', drawstyle='steps-post')
     a2.set_yticks(list(STATUS_NAMES), list(STATUS_NAMES.values()))
     a2.set_xlabel('time (s)')
@@ -250,46 +342,67 @@ def figure(res: dict[str, Any], events: list[FaultEvent], path: Path) -> None:
 def table(faults: list[dict[str, Any]]) -> str:
     """The per-fault results as a markdown table."""
     head = ('| fault | t (s) | ticks by status | first refused (ms) | back (ms) | unsafe ticks |'
-            ' max contact force (N) | longest gap (ms) | reasons |')
+            ' max force on the finger (N) | longest gap (ms) | reasons |')
     rows = [head, '|' + '---|' * 9]
     t0 = faults[0]['start_s'] if faults else 0.0
     for f in faults:
         st = ', '.join(f'{k} {v}' for k, v in (f.get('by_status') or {}).items())
         rs = '; '.join(f'{k} ({v})' for k, v in (f.get('reasons_seen') or {}).items())
+        at = f.get('max_finger_force_after_s')
+        peak = f"{f.get('max_finger_force_n')}" + ('' if at is None else f' at +{at:.2f} s')
         rows.append(f"| {f['fault']} | {f['start_s'] - t0 + FAULTS[0][1]:.0f} | {st} | "
                     f"{f.get('first_refused_after_ms')} | {f.get('control_back_after_ms')} | "
-                    f"{f.get('unsafe_ticks')} | {f.get('max_contact_force_n')} "
-                    f"(fault-free {f.get('fault_free_max_contact_force_n')}) | "
+                    f"{f.get('unsafe_ticks')} | {peak} "
+                    f"(fault-free {f.get('fault_free_max_finger_force_n')}) | "
                     f"{f.get('longest_gap_ms')} | {rs} |")
     return '\n'.join(rows)
 
 
-def soak_faults(minutes: float = 10.0, out: Path | None = None,
-                report: Any = print) -> dict[str, Any]:
+def restart_env(dep: Deployment, env: dict[str, str]) -> dict[str, str]:
+    """The environment :func:`start_graph` gave ``dep``'s target process (its priority)."""
+    from ethd_bringup.graph_run import normal_priority
+    return normal_priority(env) if dep.target in dep.own else env
+
+
+def restarter(env: dict[str, str]) -> Any:
+    """A restart of a killed graph process: its command line again, in ``env``."""
+    from ethd_bringup.nodes import COMPOSED, GRAPH
+    from ethd_bringup.process import start
+    packages = {exe: pkg for pkg, exe in (*GRAPH, COMPOSED)}
+
+    def restart(old: Any) -> Any:
+        return start(packages[old.name], old.name, list(old.proc.args[1:]), old.log.parent, env)
+    return restart
+
+
+def soak_faults(minutes: float = 10.0, out: Path | None = None, report: Any = print,
+                deployment: str = DEFAULT_DEPLOYMENT) -> dict[str, Any]:
     """
     Run the fault soak; write ``soak_faults.json``, ``soak_faults.md`` and ``soak_faults.png``.
 
+    :param deployment: one of :data:`DEPLOYMENTS`.
     :return: the results (per fault and for the whole run).
+    :raises ValueError: an unknown deployment.
     """
     from tqdm import tqdm
 
-    from ethd_bringup.graph_run import normal_priority, prepare, ros_args, start_graph
-    from ethd_bringup.process import start, stop_all
-    from ethd_tools.bench_realtime import CANDIDATE, _wait_log
+    from ethd_bringup.graph_run import prepare, start_graph
+    from ethd_bringup.process import stop_all
+    from ethd_tools.bench_realtime import _wait_log
+    if deployment not in DEPLOYMENTS:
+        raise ValueError(f"deployment must be one of {', '.join(DEPLOYMENTS)}, got "
+                         f"'{deployment}'")
+    dep = DEPLOYMENTS[deployment]
     out = out or Path(tempfile.mkdtemp(prefix='ethd_soak_faults_'))
     duration = minutes * 60.0
-    cfg = CANDIDATE
-    own = ('estimator',)
+    cfg = dep.config
     scn, d = prepare(SCENARIO, out, 'realtime', list(SCENARIO_OVERRIDES),
                      {'ethd_sim': {'exit_when_done': False}}, deployment=cfg.deployment,
-                     own=own)
+                     own=dep.own)
     env = {**os.environ, **cfg.env}
     procs = start_graph(d, 'realtime', env=env, deployment=cfg.deployment,
-                        recorder_nice=cfg.recorder_nice, own=own)
-    args = [*ros_args(''), '--params-file', str(d / 'params.yaml')]
-    own_env = normal_priority(env)  # as start_graph started it
-    injector = Injector(procs, lambda: start('ethd_estimator', 'estimator', args,
-                                             d / 'logs', own_env))
+                        recorder_nice=cfg.recorder_nice, own=dep.own)
+    injector = Injector(procs, restarter(restart_env(dep, env)), dep.target)
     sim = procs[-1]
     plan = schedule(minutes)
     events: list[FaultEvent] = []
@@ -316,7 +429,8 @@ def soak_faults(minutes: float = 10.0, out: Path | None = None,
     report('reading the bag back ...')
     res = analyse(d / 'bag', events)
     figure(res, events, out / 'soak_faults.png')
-    summary = {'minutes': minutes, 'config': cfg.describe() + ', estimator in its own process',
+    summary = {'minutes': minutes, 'deployment': deployment,
+               'config': cfg.describe() + (f', {dep.note}' if dep.note else ''),
                'faults': res['faults'], 'whole_run': res['whole_run'], 'bag': str(d / 'bag'),
                'figure': str(out / 'soak_faults.png')}
     (out / 'soak_faults.json').write_text(json.dumps(summary, indent=2))
