@@ -61,7 +61,8 @@ class TransportDelay(Generic[T]):
     A deterministic, seeded queue of (release step, item): one link of :class:`DelayParams`.
 
     Call :meth:`step` once per sim step, in step order: it sends the step's item and returns
-    the item in force at that step. With no delay, jitter and loss it returns its input.
+    the item in force at that step. With no delay, jitter and loss (``identity``) it returns
+    its input.
     """
 
     def __init__(self, delay_steps: int, initial: T, jitter_steps: int = 0, drop: float = 0.0,
@@ -82,6 +83,7 @@ class TransportDelay(Generic[T]):
         if not 0.0 <= drop <= 1.0:
             raise ValueError(f'drop must be a probability in [0, 1], got {drop}')
         self.delay_steps, self.jitter_steps, self.drop = delay_steps, jitter_steps, drop
+        self.identity = delay_steps == 0 and jitter_steps == 0 and drop == 0.0
         self._rng = random.Random(seed)
         self._queue: deque[tuple[int, T]] = deque()
         self._held = initial
@@ -90,11 +92,6 @@ class TransportDelay(Generic[T]):
         self.sent = 0             # items sent
         self.dropped = 0          # items lost
         self.held_steps = 0       # steps at which nothing was released (the held item applied)
-
-    @property
-    def identity(self) -> bool:
-        """No delay, jitter or loss: :meth:`step` returns its input."""
-        return self.delay_steps == 0 and self.jitter_steps == 0 and self.drop == 0.0
 
     def send(self, step: int, item: T) -> None:
         """
@@ -128,7 +125,14 @@ class TransportDelay(Generic[T]):
         return self._held
 
     def step(self, step: int, item: T) -> T:
-        """:meth:`send` ``item`` at ``step``, then :meth:`at` ``step``."""
+        """
+        :meth:`send` ``item`` at ``step``, then :meth:`at` ``step``.
+
+        Without delay, jitter and loss (:attr:`identity`) it returns ``item`` at once (the 1 kHz
+        loop's cost: nothing counted, nothing queued).
+        """
+        if self.identity:
+            return item
         self.send(step, item)
         return self.at(step)
 
