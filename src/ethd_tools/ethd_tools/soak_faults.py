@@ -365,12 +365,18 @@ def restart_env(dep: Deployment, env: dict[str, str]) -> dict[str, str]:
 
 
 def restarter(env: dict[str, str]) -> Any:
-    """A restart of a killed graph process: its command line again, in ``env``."""
+    """
+    A restart of a killed graph process: its command line again, in ``env``.
+
+    The killed process's log is kept beside, numbered (``composed.1.log``, ...).
+    """
     from ethd_bringup.nodes import COMPOSED, GRAPH
     from ethd_bringup.process import start
     packages = {exe: pkg for pkg, exe in (*GRAPH, COMPOSED)}
 
     def restart(old: Any) -> Any:
+        n = 1 + len(list(old.log.parent.glob(f'{old.name}.*.log')))
+        old.log.rename(old.log.with_name(f'{old.name}.{n}.log'))
         return start(packages[old.name], old.name, list(old.proc.args[1:]), old.log.parent, env)
     return restart
 
