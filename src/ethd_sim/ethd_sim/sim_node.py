@@ -11,7 +11,8 @@ period with the latest torque (zero if it is older than ``torque_timeout``: the 
 watchdog), from a thread of its own that sleeps to absolute deadlines (the motor driver's clock
 on a real device: it paces the whole chain); ``lockstep`` publishes step k, then waits for the
 torque stamped with step k before it integrates and publishes step k+1 (it re-sends step k
-after ``lockstep_retry`` s of silence).
+after ``lockstep_retry`` s of silence). The scenario's ``delay`` keys delay the torque applied
+and the joint states published, alike in both (:mod:`ethd_sim.transport_delay`).
 
 Interactive (``scenario`` empty, the default: the bundled ``interactive`` scenario, the paper's
 wall; or ``interactive:=true`` with any scenario): the operator's finger target comes from
