@@ -347,10 +347,12 @@ def table(faults: list[dict[str, Any]]) -> str:
     t0 = faults[0]['start_s'] if faults else 0.0
     for f in faults:
         st = ', '.join(f'{k} {v}' for k, v in (f.get('by_status') or {}).items())
-        rs = '; '.join(f'{k} ({v})' for k, v in (f.get('reasons_seen') or {}).items())
+        rs = f.get('note') or '; '.join(f'{k} ({v})'
+                                        for k, v in (f.get('reasons_seen') or {}).items())
         at = f.get('max_finger_force_after_s')
         peak = f"{f.get('max_finger_force_n')}" + ('' if at is None else f' at +{at:.2f} s')
-        rows.append(f"| {f['fault']} | {f['start_s'] - t0 + FAULTS[0][1]:.0f} | {st} | "
+        hit = f" ({f['process']})" if f.get('process') else ''
+        rows.append(f"| {f['fault']}{hit} | {f['start_s'] - t0 + FAULTS[0][1]:.0f} | {st} | "
                     f"{f.get('first_refused_after_ms')} | {f.get('control_back_after_ms')} | "
                     f"{f.get('unsafe_ticks')} | {peak} "
                     f"(fault-free {f.get('fault_free_max_finger_force_n')}) | "

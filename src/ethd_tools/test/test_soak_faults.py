@@ -22,6 +22,7 @@ from ethd_tools.soak_faults import (
     analyse_fault,
     restart_env,
     schedule,
+    table,
     truth_forces,
 )
 
@@ -67,6 +68,7 @@ def test_the_force_on_the_finger_comes_from_every_truth_sample_not_only_the_tick
     assert r['fault_free_max_finger_force_n'] == 4.4 and r['longest_gap_ms'] > 2000.0
     gone = analyse_fault(t[:10], st[:10], tq[:10], (tt, tf), ev, 4.4)  # no tick in the window
     assert 'no controller state' in gone['note'] and gone['max_finger_force_n'] == 31.5
+    assert '| estimator killed (composed) |' in table([r]) and '31.5 at +1.00 s' in table([r])
 
 
 def test_truth_forces_reads_every_truth_message_of_a_bag():
@@ -95,6 +97,7 @@ def test_no_state_in_the_window_says_so():
     r = analyse_fault(t, st, tq, fc, FaultEvent('CPU hog', 2000.0, 2001.0), 2.0)
     assert r['ticks'] == 0 and 'no controller state' in r['note']
     assert r['truth_samples'] == 0 and r['max_finger_force_n'] is None
+    assert 'no controller state' in table([r]).splitlines()[-1]
 
 
 def test_the_soak_presses_the_wall_every_cycle_of_the_scenario():
