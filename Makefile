@@ -63,10 +63,11 @@ bench-realtime: setup
 	@$(ENV) python -m ethd_tools.cli bench --realtime
 
 # the sweeps not in `make run` (headless, both cores for a few minutes): the radius estimate
-# (figs 10-11 with R_f estimated) and the K_e x B_e stability map
+# (figs 10-11 with R_f estimated), the K_e x B_e stability map and the delay margin
 sweeps: setup
 	@$(ENV) python -m ethd_tools.cli sweep --named radius_estimate --out $(OUT)/radius_estimate && \
-	python -m ethd_tools.cli sweep --named zwidth --out $(OUT)/zwidth
+	python -m ethd_tools.cli sweep --named zwidth --out $(OUT)/zwidth && \
+	python -m ethd_tools.cli sweep --named delay_margin --out $(OUT)/delay_margin
 
 # the fault soak (real time, 10 minutes; an idle machine): OUT/soak_faults/soak_faults.{md,json,png}
 soak-faults: setup

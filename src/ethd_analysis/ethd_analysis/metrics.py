@@ -187,6 +187,7 @@ def compute_metrics(cols: dict[str, np.ndarray]) -> dict[str, Any]:
             out[k] = nan
     out['ft_free_peak_n'] = float(ft[free].max()) if free.any() else nan
     out['fe_peak_n'] = float(fe.max()) if len(fe) else nan
+    out['finger_force_peak_n'] = float(fc.max()) if len(fc) else nan
     out['fe_steady_ripple_n'] = fe_steady_ripple(cols)
     w = steady_window(cols)
     out['fe_over_steady_n'] = float(fe.max() - np.median(fe[w])) if w.any() else nan

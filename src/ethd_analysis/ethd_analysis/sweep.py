@@ -40,6 +40,8 @@ SWEEP_METRICS = (
     ('overshoot_release_n', 'overshoot release (N)', '{:.2f}'),
     ('ft_peak_transition_n', 'F_t peak at transitions (N)', '{:.2f}'),
     ('fe_steady_ripple_n', 'F_e steady ripple (N)', '{:.3f}'),
+    ('fe_peak_n', 'peak F_e (N)', '{:.2f}'),
+    ('finger_force_peak_n', 'peak force on the finger (N)', '{:.2f}'),
 )
 #: minimum-jerk peak speed over mean speed
 MIN_JERK_PEAK = 1.875

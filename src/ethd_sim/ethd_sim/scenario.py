@@ -40,6 +40,7 @@ from ethd_controller.controller import (
     TORQUE_MAX,
     ControllerParams,
 )
+from ethd_controller.force_bound import FORCE_LIMIT_RANGE
 from ethd_device.errors import ConfigError
 from ethd_device.paths import package_data
 from ethd_device.ring_sensors import COUNT_MAX
@@ -101,6 +102,8 @@ RANGES: dict[str, tuple[float, float]] = {
     'controller.radius_filter_tau': (1e-4, 10.0),
     'controller.radius_confidence': (1e-3, 1.0),
     'controller.passivity_damping_max': (0.0, 1000.0),
+    'controller.force_limit': FORCE_LIMIT_RANGE,
+    'controller.gain_ramp': (0.0, 10.0),
     'estimator.ring_radius': RING_RADIUS_RANGE,
     'estimator.dt': _PERIOD,
     'estimator.accel_std': (1e-6, 1e4),

@@ -176,7 +176,15 @@ def test_paper_gains_track_in_free_space_and_are_the_maximum() -> None:
     for speed in (0.15, 0.45):
         touch, ft = _free_run(speed, [])
         assert touch == 0.0 and ft < 2.0, (speed, touch, ft)
-    touch, _ = _free_run(0.3, ['controller.k_t=[30.0,22.5]', 'controller.b_t=[0.975,0.45]'])
+    over = ['controller.k_t=[30.0,22.5]', 'controller.b_t=[0.975,0.45]']
+    late = ['sensors.latency=0.002']
+    lifted = ['controller.force_limit=100']  # the loop's own stability, not the force bound's
+    touch, _ = _free_run(0.3, over + lifted)
     assert touch > 5.0
-    touch, _ = _free_run(0.3, ['sensors.latency=0.002'])
+    touch, _ = _free_run(0.3, late + lifted)
     assert touch > 5.0
+    # with the default force limit (8 N) the same unstable loops stay off the finger, or nearly
+    # (measured: 0 N and 2.1 N against 12 N and 43 N)
+    for extra in (over, late):
+        touch, _ = _free_run(0.3, extra)
+        assert touch < 4.0, (extra, touch)

@@ -445,9 +445,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument('grid', nargs='?', metavar='KEY=V1,V2,...',
                     help='scenario key (dotted, or approach_speed, release_speed) and its values')
     sw.add_argument('--named', metavar='NAME',
-                    help='a bundled sweep (finger_radius, approach_speed), a sweep YAML, or '
-                    'zwidth (the K_e x B_e stability map) / radius_estimate (figs 10-11 with '
-                    'the radius estimated)')
+                    help='a bundled sweep (finger_radius, approach_speed, delay_margin), a '
+                    'sweep YAML, or zwidth (the K_e x B_e stability map) / radius_estimate (figs '
+                    '10-11 with the radius estimated)')
     sw.add_argument('--law', metavar='LAWS', help='comma-separated laws (default both)')
     sw.add_argument('--out', default='sweep', help='output directory (sweep.md, sweep.png)')
     sw.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
