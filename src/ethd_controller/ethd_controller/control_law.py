@@ -79,6 +79,9 @@ class ControlLaw:
     description: ClassVar[str] = ''
     #: position in :func:`law_names` (lower first; then by name)
     order: ClassVar[int] = 100
+    #: True when F_e acts on the ring's avatar (the wall loop may close on the ring alone,
+    #: before the finger is on it: the timing guard's bound is the ring's, not the hand's)
+    wall_on_ring: ClassVar[bool] = False
 
     def check(self, params: ControllerParams) -> None:
         """

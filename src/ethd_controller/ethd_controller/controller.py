@@ -41,6 +41,7 @@ frame or derivative, so that no difference spans a gap.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, replace
 import math
 from typing import NamedTuple
@@ -53,6 +54,7 @@ from ethd_controller.force_bound import (
     GAIN_RAMP,
     GainRamp,
     limit_force,
+    scheduled,
 )
 from ethd_controller.passivity import (
     VERDICT_IDLE,
@@ -65,7 +67,7 @@ from ethd_controller.radius_estimate import (
     RadiusGate,
     RadiusState,
 )
-from ethd_controller.timing_guard import Inertias, TimingGuard, loop_delay_bound
+from ethd_controller.timing_guard import GuardVerdict, Inertias, TimingGuard, loop_delay_bound
 from ethd_device.device import (
     CONTROL_RATE,
     FINGER_MARGIN,
@@ -130,7 +132,7 @@ class ControllerParams:
     velocity_deadband: float = 1e-4             # rad, encoder deadband of that estimate
     stale_timeout: float = 0.02                 # s, max age of joint/contact/finger messages
     measurement_timeout: float = 0.05           # s, max age of the last proximity measurement
-    timing_margin: float = 1.0                  # fraction of the loops' delay margin allowed
+    timing_margin: float = 0.7                  # fraction of the loops' delay margin allowed
     timing_window: float = 0.5                  # s, averaging time of period and latency
     timing_recover: float = 0.25                # s in bound before torque comes back
     torque_ramp: float = 0.1                    # s, torque ramp after a timing fallback
@@ -145,6 +147,7 @@ class ControllerParams:
     passivity_control: bool = False             # Hannaford-Ryu passivity controller on
     passivity_damping_max: float = 20.0         # N.s/m, its damping limit
     force_limit: float = FORCE_LIMIT            # N, largest |J^-T tau| (force_bound)
+    gain_schedule_max: float = 6.0              # delay / bound up to which gains are scheduled
     gain_ramp: float = GAIN_RAMP                # s, run-time gain changes ramp in over this
 
     def validated(self) -> ControllerParams:
@@ -198,6 +201,7 @@ class ControllerParams:
                   ('radius_confidence', (0.0, 1.0), True),
                   ('passivity_damping_max', PASSIVITY_DAMPING_RANGE, False),
                   ('force_limit', FORCE_LIMIT_RANGE, False),
+                  ('gain_schedule_max', (1.0, 10.0), False),
                   ('gain_ramp', (0.0, 10.0), False))
         for name, (lo, hi), open_lo in checks:
             v = getattr(self, name)
@@ -221,6 +225,11 @@ class ControllerParams:
                                         min(FINGER_RADIUS_RANGE[1], self.ring_radius)))
 
 
+#: commands kept to find the one the drive applied (0.2 s at 1 kHz: beyond, the guard has
+#: long tripped on the model's delay anyway)
+SENT_HISTORY = 200
+
+
 class ControlInputs(NamedTuple):
     """One tick's inputs."""
 
@@ -242,6 +251,8 @@ class ControlInputs(NamedTuple):
     finger_sensors: int = 0         # its sensors_used
     finger_residual: float = math.nan  # m, its fit_residual (NaN: none)
     fault: str = ''                 # why an input was refused before it got here ('': none)
+    stamp: float = math.nan         # s, the joint state's sample time (NaN: not known)
+    applied: tuple[float, float] = (math.nan, math.nan)  # N.m, what the drive applied last step
 
 
 class ControlOutput(NamedTuple):
@@ -342,13 +353,40 @@ class Controller:
                                            p.passivity_damping_max)
         self._guard = TimingGuard(self._delay_bound(p), p.dt, p.timing_window,
                                   p.timing_recover, p.torque_ramp)
+        # (sample time, torque) of the recent commands: which one the drive applied tells the
+        # whole loop's delay (:meth:`applied_age`)
+        self._sent: deque[tuple[float, tuple[float, float]]] = deque(maxlen=SENT_HISTORY)
         self._ramp = GainRamp()
+        self._scheduling = False  # the last tick ran with gains scheduled on the loop's delay
         self._in_use = self.params  # the parameters of the last tick (ramped gains)
         self._resume: int | None = None  # status of the last tick if it was not OK
         self._zero_ticks = 0  # zero-torque ticks in a row before it
 
     def _delay_bound(self, p: ControllerParams) -> float:
-        return p.timing_margin * loop_delay_bound(p.k_t, p.b_t, p.k_e, p.b_e, self._inertias)
+        return p.timing_margin * loop_delay_bound(p.k_t, p.b_t, p.k_e, p.b_e, self._inertias,
+                                                  type(self._law).wall_on_ring)
+
+    def applied_age(self, inp: ControlInputs) -> float:
+        """
+        Seconds from the sample the applied command was computed from to this tick's sample.
+
+        The drive reports the torque it applied over the last step (the joint state's effort);
+        the newest recent command equal to it is the one (the values travel exactly). With no
+        delay anywhere it is one period; a late or lost command, a slow controller or a
+        delayed joint state all add to it. NaN when the report or the stamp is missing, the
+        torque is zero (sent on every refused tick: which one is not known) or no recent
+        command matches.
+        """
+        applied = inp.applied
+        if not (inp.stamp == inp.stamp and applied[0] == applied[0]
+                and applied[1] == applied[1]):
+            return math.nan
+        if applied == (0.0, 0.0):  # zero torque tells nothing: the controller sends it often
+            return math.nan
+        for stamp, torque in reversed(self._sent):
+            if torque == applied:
+                return inp.stamp - stamp
+        return math.nan
 
     @property
     def delay_bound(self) -> float:
@@ -414,6 +452,8 @@ class Controller:
         nan2 = (math.nan, math.nan)
         self._resume = status  # ramp in when control resumes
         self._zero_ticks += 1
+        if self._sent:  # what goes out instead of the tick's command
+            self._sent[-1] = (self._sent[-1][0], (0.0, 0.0))
         return self._zero(status, reason, nan2, nan2)
 
     def step(self, inp: ControlInputs) -> ControlOutput:
@@ -427,9 +467,32 @@ class Controller:
         device may have drifted meanwhile (e.g. the ring into a virtual wall, whose whole force
         would otherwise come at once), so control resumes over ``torque_ramp`` s.
         """
-        verdict = self._guard.update(inp.period, inp.joint_age)
+        out = self._guarded(inp)
+        self._sent.append((inp.stamp, out.torque))
+        return out
+
+    def _guarded(self, inp: ControlInputs) -> ControlOutput:
+        verdict = self._guard.update(inp.period, inp.joint_age, self.applied_age(inp))
         self._in_use = self._ramp.apply(self.params)
         self._ramp.tick()
+        g = self._guard
+        r = g.schedule_delay / g.bound
+        top = self.params.gain_schedule_max
+        was_scheduled, self._scheduling = self._scheduling, False
+        if top > 1.0 and r <= top and (r > 1.0 or g.tripped):
+            # late, but within the schedule: gains scaled so that the margin covers the delay
+            self._in_use = scheduled(self._in_use, max(r, 1.0))
+            self._scheduling = True
+            verdict = GuardVerdict(1.0, verdict.delay, verdict.bound, '' if r <= 1.0 else (
+                f'gains scheduled for a loop delay of {g.schedule_delay * 1e3:.2f} ms (bound '
+                f'{g.bound * 1e3:.2f} ms): K / {r * r:.2f}, B / {r:.2f}'))
+        elif was_scheduled and 0.0 < verdict.scale < 1.0:  # recovered while scheduled: the
+            g.skip_ramp()                                 # torque never went to zero
+            verdict = verdict._replace(scale=1.0, reason='')
+        elif verdict.scale <= 0.0:
+            verdict = verdict._replace(reason=(
+                f"{verdict.reason}; the delay is {r:.2f}x the bound, past the gain schedule's "
+                f'{self.params.gain_schedule_max:g}x'))
         out = self._step(inp)
         if out.status != STATUS_OK:
             self._resume = out.status
@@ -441,8 +504,10 @@ class Controller:
                     verdict, f'zero torque ({STATUS_WORDS.get(self._resume, self._resume)})')
             self._resume, self._zero_ticks = None, 0
         if verdict.scale >= 1.0:
-            return out
+            return out._replace(reason=verdict.reason) if verdict.reason else out
         if verdict.scale <= 0.0:
+            self._resume = STATUS_TIMING  # the torque ramps back in when control resumes
+            self._zero_ticks += 1
             return self._zero(STATUS_TIMING, verdict.reason, out.ring, out.finger)
         k = verdict.scale
         return out._replace(torque=(k * out.torque[0], k * out.torque[1]),

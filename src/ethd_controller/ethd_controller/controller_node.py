@@ -478,7 +478,8 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
     arr = (lambda name: None) if arrived is None else \
         (lambda name: arrived.get(name, math.inf))
     nan2 = (math.nan, math.nan)
-    joints = by_name(js.name, js.position, js.velocity) if js is not None else None
+    joints = None if js is None else \
+        by_name(js.name, js.position, js.velocity, getattr(js, 'effort', ()))
     q, dq = (joints.position, joints.velocity) if joints is not None else (nan2, nan2)
     if all(map(math.isfinite, q)):
         ring, j = fk_jacobian(geometry, *q)
@@ -502,7 +503,8 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
         finger_age=finger_age,
         contact_age=_since(_age(now, to_ns(cs.header.stamp) if cs is not None else None),
                            arr('contact')),
-        measurement_age=m_age)
+        measurement_age=m_age, stamp=stamp * 1e-9,
+        applied=joints.effort if joints is not None else nan2)
     if joints is not None and joints.reason:
         inp = inp._replace(fault=f'joint_states: {joints.reason}')
     return w, inp

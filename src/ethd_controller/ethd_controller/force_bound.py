@@ -9,6 +9,14 @@ Pure Python (no rclpy).
   8 N, is 1.5 times the largest F_e of the paper's four experiments in either hardware profile
   (5.3 N, headless) and under the 9 N the fault soak holds the finger to: the rendering of the
   paper's scenes never meets it, a limit cycle or a deep push does.
+- **Gains scheduled on the loop's delay.** For a PD ``K + B s`` on an inertia, K / r^2 and
+  B / r keep the phase margin and move the gain crossover to w_c / r: the delay margin becomes
+  r times larger, exactly. When the measured loop delay is r times the timing guard's bound
+  (1 < r <= ``gain_schedule_max``), every loop's gains (K_t, B_t, K_e, B_e) are scaled so: the
+  ring tracks and renders the wall more softly but stays stable; beyond, zero torque
+  (STATUS_TIMING). Measured headless (``ethd sweep --named delay_margin``): with 6 ms of
+  torque delay the smooth law's wall limit-cycled with 28.5 N on the finger and the guard's
+  zero torque let the finger hit the still ring (10 N); scheduled, 3.6 N.
 - **Gain ramps.** A gain set at run time (k_t, b_t, k_e, b_e, beta_floor) comes in linearly over
   ``gain_ramp`` s from the value in use, as a scene change does: a stiffer wall set while the
   finger presses on it does not jump the torque in one tick. A change during a ramp starts a new
@@ -94,3 +102,13 @@ class GainRamp:
         w = self._done / self._ticks
         return replace(params, **{n: _mix(v, getattr(params, n), w)
                                   for n, v in self._from.items()})
+
+
+def scheduled(params: Any, r: float) -> Any:
+    """``params`` with every loop's gains scaled for a delay ``r`` times the bound (K/r^2, B/r)."""
+    if r <= 1.0:
+        return params
+    k, b = 1.0 / (r * r), 1.0 / r
+    return replace(params, k_t=tuple(x * k for x in params.k_t),
+                   b_t=tuple(x * b for x in params.b_t), k_e=tuple(x * k for x in params.k_e),
+                   b_e=tuple(x * b for x in params.b_e))

@@ -24,6 +24,7 @@ class SmoothLaw(ControlLaw):
     name = 'smooth'
     description = 'tracking faded by beta, force from the ring avatar (eqs 9-10)'
     order = 1
+    wall_on_ring = True
 
     def compute(self, params: ControllerParams, inp: LawInputs) -> LawOutput:
         """

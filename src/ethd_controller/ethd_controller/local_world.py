@@ -66,18 +66,23 @@ class LocalWorld:
 
 def control_inputs(q: Vec, dq: Vec, w: WorldAt, joint_age: float = 0.0,
                    finger_age: float = 0.0, contact_age: float = 0.0,
-                   measurement_age: float | None = None) -> ControlInputs:
+                   measurement_age: float | None = None, stamp: float = math.nan,
+                   applied: Vec = (math.nan, math.nan)) -> ControlInputs:
     """
     The controller core's inputs for one tick.
 
     :param measurement_age: s (default: the estimate's own age; inf when not valid).
+    :param stamp: s, the joint state's sample time.
+    :param applied: N.m, the torque the drive reports it applied over the last step (the
+        joint state's effort).
     """
     fe, cf, cr = w
     m_age = (fe.age if fe.valid else math.inf) if measurement_age is None else measurement_age
     return ControlInputs(
         q, dq, (fe.x, fe.y), (fe.vx, fe.vy), cf.d_center, (cf.nx, cf.ny), cr.d_center,
         (cr.nx, cr.ny), joint_age, finger_age, contact_age, m_age, (fe.ring_x, fe.ring_y),
-        finger_radius=fe.radius, finger_sensors=fe.used, finger_residual=fe.residual)
+        finger_radius=fe.radius, finger_sensors=fe.used, finger_residual=fe.residual,
+        stamp=stamp, applied=applied)
 
 
 def world_fields(w: WorldAt, ring_radius: float) -> dict[str, Any]:

@@ -101,19 +101,21 @@ class Inertias:
 
 def loop_delay_bound(k_t: tuple[float, float], b_t: tuple[float, float],
                      k_e: tuple[float, float], b_e: tuple[float, float],
-                     inertias: Inertias) -> float:
+                     inertias: Inertias, wall_on_ring: bool = False) -> float:
     """
     The smallest delay margin of the controller's loops (tracking per joint, the wall).
 
     The wall loop includes the operator's hand (:data:`~ethd_device.device.OPERATOR_MASS`,
-    :data:`~ethd_device.device.OPERATOR_DAMPING`): a wall force is rendered to a finger.
+    :data:`~ethd_device.device.OPERATOR_DAMPING`) when the wall force is rendered to a finger
+    (the switch law's finger avatar); on the ring alone when it acts on the ring's avatar (the
+    smooth law: the ring meets the wall before the finger is on it).
 
     :return: s.
     """
+    hand_m, hand_b = (0.0, 0.0) if wall_on_ring else (OPERATOR_MASS, OPERATOR_DAMPING)
     return min(delay_margin(k_t[0], b_t[0], inertias.joint[0]),
                delay_margin(k_t[1], b_t[1], inertias.joint[1]),
-               delay_margin(max(k_e), max(b_e) + OPERATOR_DAMPING,
-                            inertias.cartesian + OPERATOR_MASS))
+               delay_margin(max(k_e), max(b_e) + hand_b, inertias.cartesian + hand_m))
 
 
 class GuardVerdict(NamedTuple):
@@ -145,6 +147,7 @@ class TimingGuard:
         self._latency = 0.0
         self._last_latency = 0.0          # s, L of the previous tick (its command is in force)
         self._age = 0.5 * nominal_period  # s, averaged age of the command in force
+        self._fast = 1.5 * nominal_period  # s, the delay's fast-attack, quick-release measure
         self._tripped = False
         self._good_for = 0.0   # s below the hysteresis level while tripped
         self._ramp_t = ramp    # s into the ramp (>= ramp: full torque)
@@ -167,22 +170,54 @@ class TimingGuard:
                             f'torque ramping in after {why}')
 
     @property
+    def schedule_delay(self) -> float:
+        """
+        The delay (s) the gains are scheduled on: the average, or more after a late command.
+
+        It rises at once with one late interval and falls back over a fifth of the window.
+        """
+        return max(self._fast, self.delay)
+
+    def skip_ramp(self) -> None:
+        """No ramp-in after this recovery (the torque never went to zero: gains were scheduled)."""
+        self._ramp_t = self.ramp
+
+    @property
+    def tripped(self) -> bool:
+        """The averaged delay went over the bound and has not recovered yet."""
+        return self._tripped
+
+    @property
     def delay(self) -> float:
         """s, the averaged effective loop delay: the command's average age + a nominal period."""
         return self._age + self.nominal
 
-    def update(self, period: float, latency: float) -> GuardVerdict:
+    def update(self, period: float, latency: float,
+               applied_age: float = math.nan) -> GuardVerdict:
         """
         Take one tick's period and input latency; say how much torque is allowed.
 
-        :param period: s since the previous tick (NaN or <= 0: not counted).
+        :param period: s since the previous tick (NaN: the nominal period, as in lockstep and
+            headless; <= 0: not counted).
         :param latency: s, the trigger input's age at the tick (inf: clamped).
+        :param applied_age: s, what the drive reports: the age, at this tick's sample, of the
+            sample the command it applied over the last step was computed from (one period
+            with no delay anywhere); NaN: not known. The larger of it and the model counts.
         """
+        if period != period:
+            period = self.nominal
         if math.isfinite(period) and period > 0.0:
             a = -math.expm1(-period / self.window)
             lat = LATENCY_CAP if math.isnan(latency) else min(max(latency, 0.0), LATENCY_CAP)
             # the interval that just ended: the previous tick's command, aging by the period
-            self._age += a * (self._last_latency + 0.5 * period - self._age)
+            age = self._last_latency + 0.5 * period
+            if applied_age == applied_age:  # the drive's report: the whole loop, measured
+                age = max(age, min(applied_age, LATENCY_CAP) - 0.5 * self.nominal)
+            self._age += a * (age - self._age)
+            # the schedule's measure: up at once with a late command, down over window / 5
+            sample = age + self.nominal
+            self._fast = max(sample, self._fast + (-math.expm1(-5.0 * period / self.window))
+                             * (self.delay - self._fast))
             self._last_latency = lat
             self._period += a * (period - self._period)
             self._latency += a * (lat - self._latency)

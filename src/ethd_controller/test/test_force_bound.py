@@ -65,7 +65,7 @@ def test_a_stiffer_wall_set_while_pressing_ramps_in(ramp, ticks_to_full):
     c = Controller(ControllerParams(mode='switch', gain_ramp=ramp, force_limit=100.0))
     inp = pressing(0.002)
     before = c.step(inp).torque
-    c.set_params(k_e=(10000.0, 10000.0))  # 10x: 2 N -> 20 N
+    c.set_params(k_e=(4000.0, 4000.0))  # 4x: 2 N -> 8 N (a stiffer wall's delay bound: 2.8 ms)
     torques = [c.step(inp).torque for _ in range(ticks_to_full + 5)]
     steps = [abs(b[0] - a[0]) for a, b in zip([before, *torques], torques)]
     full = abs(torques[-1][0] - before[0])

@@ -136,8 +136,28 @@ def _fresh(period, latency):
                          contact_age=latency, measurement_age=0.001, period=period)
 
 
-def test_controller_falls_back_and_comes_back_smoothly():
+def test_a_late_loop_is_scheduled_softer_and_comes_back():
+    """Within gain_schedule_max of the bound: K / r^2 and B / r, status OK, the reason says."""
     ctl = Controller(ControllerParams(mode='switch'))
+    ok = ctl.step(_fresh(T, 0.0005))
+    outs = [ctl.step(_fresh(1 / 360, 0.012)) for _ in range(400)]
+    last = outs[-1]
+    r = last.loop_delay / last.delay_bound
+    assert 1.5 < r < 6.0 and last.status == STATUS_OK
+    assert 'gains scheduled' in last.reason
+    # at rest the torque is the stiffness's: scaled by 1 / r^2 (the schedule's own measure may
+    # be a little above the average: within 20 %)
+    assert abs(last.torque[0]) == pytest.approx(abs(ok.torque[0]) / r ** 2, rel=0.2)
+    outs = [ctl.step(_fresh(T, 0.0005)) for _ in range(3000)]
+    assert all(o.status == STATUS_OK for o in outs)
+    steps = [abs(b.torque[0] - a.torque[0]) for a, b in zip(outs, outs[1:])]
+    assert max(steps) < 0.05 * abs(ok.torque[0])  # the gains come back without a jump
+    assert outs[-1].torque == pytest.approx(ok.torque, rel=1e-9) and outs[-1].reason == ''
+
+
+def test_controller_falls_back_and_comes_back_smoothly():
+    # past the schedule (here: no schedule) the torque is zero until the loop is on time again
+    ctl = Controller(ControllerParams(mode='switch', gain_schedule_max=1.0))
     ok = ctl.step(_fresh(T, 0.0005))
     assert ok.status == STATUS_OK and ok.torque != (0.0, 0.0)
     assert ok.delay_bound == pytest.approx(ctl.delay_bound)

@@ -174,7 +174,8 @@ def run(scn: Scenario) -> RunLog:
             contacts.add(t, contact_fields(cf, cr, model))
             models.append((k + MODEL_DELAY_STEPS, model))
         w = world.at(tw, ring, ring_vel)
-        co = controller.step(control_inputs(q, dq, w, **world.ages()))
+        co = controller.step(control_inputs(q, dq, w, **world.ages(), stamp=tw,
+                                            applied=tuple(js.effort)))
         log.add(k, t, {
             'joint_states': {'position': q, 'velocity': dq, 'effort': js.effort},
             'ethd/controller_state': controller_fields(co) | world_fields(w, ring_r),

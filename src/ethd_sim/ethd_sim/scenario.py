@@ -104,6 +104,7 @@ RANGES: dict[str, tuple[float, float]] = {
     'controller.passivity_damping_max': (0.0, 1000.0),
     'controller.force_limit': FORCE_LIMIT_RANGE,
     'controller.gain_ramp': (0.0, 10.0),
+    'controller.gain_schedule_max': (1.0, 10.0),
     'estimator.ring_radius': RING_RADIUS_RANGE,
     'estimator.dt': _PERIOD,
     'estimator.accel_std': (1e-6, 1e4),
