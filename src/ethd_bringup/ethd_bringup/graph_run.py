@@ -24,10 +24,16 @@ from typing import Any
 import yaml
 
 from ethd_analysis.rundir import fresh_run_dir
-from ethd_bag.schema import CLOCK, MARKERS, TOPICS, normalise_namespace
+from ethd_bag.schema import TOPICS, normalise_namespace
 from ethd_bringup.graph_params import node_parameters, params_file_data
+
+# the plan's names that callers of this module import from it (re-exported)
+from ethd_bringup.graph_plan import REALTIME_PRIORITY as REALTIME_PRIORITY
+from ethd_bringup.graph_plan import RECORD_SPLIT, graph_processes
+from ethd_bringup.graph_plan import RECORDER_NICE as RECORDER_NICE
+from ethd_bringup.graph_plan import recorder_args as recorder_args
+from ethd_bringup.graph_plan import ros_args as ros_args
 from ethd_bringup.nodes import (
-    COMPOSED,
     GRAPH,
     RECORDER,
     RECORDER_NODE,
@@ -36,27 +42,14 @@ from ethd_bringup.nodes import (
     resolve_deployment,
 )
 from ethd_bringup.process import NodeProcess, graph_occupants, start, stop_all
+from ethd_bringup.up_options import interactive_params
 from ethd_device.errors import EthdError
 from ethd_ros.node_main import PRIORITY_ENV
 from ethd_sim.scenario import load_scenario
 
-#: SCHED_FIFO priority of the nodes in real time (``ethd up --realtime``).
-REALTIME_PRIORITY = 20
-#: s of messages per bag file of a graph run: a recorder killed with SIGKILL (no chance to close
-#: its file) loses at most the last split, the finished ones form a readable bag
-RECORD_SPLIT = 2.0
-#: How much lower the recorder runs in real time (``nice``).
-RECORDER_NICE = 5
-
 
 class GraphError(EthdError):
     """A graph run failed (a node died, timed out, or left no bag)."""
-
-
-def ros_args(namespace: str = '') -> list[str]:
-    """``--ros-args`` and, in a namespace, ``-r __ns:=<namespace>``."""
-    ns = normalise_namespace(namespace)
-    return ['--ros-args', *(['-r', f'__ns:={ns}'] if ns else [])]
 
 
 def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
@@ -91,24 +84,21 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     return scn, d
 
 
-def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = '',
-                  split: float = RECORD_SPLIT) -> list[str]:
+def prepare_up(name: str, out: Path, timing: str, overrides: list[str] | None = None,
+               param_overrides: dict[str, dict[str, Any]] | None = None, namespace: str = '',
+               deployment: str = 'auto', interactive: bool = False,
+               record: bool = True) -> tuple[Any, Path]:
     """
-    The recorder's command line for a graph run in ``d`` (the sim waits for its ready).
+    :func:`prepare` for ``ethd up`` and its launch file: interactive, the sim's parameters too.
 
-    :param namespace: the graph's namespace: the recorder runs in it, and records its topics
-        (the topic names are relative: resolved in the recorder's namespace).
-    :param split: s of messages per bag file (0: one file). Split, a recorder killed with
-        SIGKILL leaves a readable bag of every finished file.
+    :param interactive: the sim takes the finger target from outside and runs until stopped
+        (:func:`ethd_bringup.up_options.interactive_params`).
+    :return: the scenario and its run directory.
     """
-    wait = [t.name for t in TOPICS] + [MARKERS[0]] + (
-        [CLOCK[0]] if timing == 'lockstep' else [])
-    # real time: the EventsExecutor (the SingleThreadedExecutor's exact receive stamps cost 60 %
-    # of a core at 1 kHz x 7 topics, measured: the loop then misses periods on 2 cores)
-    args = ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
-            '--stamps', 'header' if timing == 'lockstep' else 'receive',
-            '--executor', 'events', '--max-duration', str(split), '--wait-topics', *wait]
-    return args + (ros_args(namespace) if normalise_namespace(namespace) else [])
+    if interactive:
+        param_overrides = interactive_params(param_overrides)
+    return prepare(name, out, timing, overrides, param_overrides, record, namespace,
+                   deployment)
 
 
 def normal_priority(env: dict[str, str]) -> dict[str, str]:
@@ -128,8 +118,11 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
 
-    The sim waits for its subscribers before step 0. Returns the processes, the sim last.
+    The processes are :func:`ethd_bringup.graph_plan.graph_processes`' (the launch file
+    declares the same). The sim waits for its subscribers before step 0. Returns the
+    processes, the sim last.
 
+    :param env: the processes' environment (default: this process's).
     :param namespace: every process runs with ``--ros-args -r __ns:=<namespace>``.
     :param deployment: 'separate' (a process per node), 'composed' (the four processing
         nodes in one process with the in-process bus) or 'auto' (composed below 6 cores);
@@ -142,33 +135,18 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
 
     In real time and composed, the two processes of the loop (sim and composed nodes) ask for
     SCHED_FIFO priority :data:`REALTIME_PRIORITY` (refused without the right: logged, normal
-    priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``. Not when separate: five FIFO
-    processes of equal priority on two cores starve each other's DDS threads (measured: 1 %
-    fresh ticks against 60 % without).
+    priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``.
     """
-    deployment = resolve_deployment(deployment)
-    if timing == 'realtime' and deployment == 'composed':
-        import os
-        env = {PRIORITY_ENV: str(REALTIME_PRIORITY), **(env if env is not None else os.environ)}
-    if recorder_nice is None:
-        recorder_nice = RECORDER_NICE if timing == 'realtime' else 0
-    args = [*ros_args(namespace), '--params-file', str(d / 'params.yaml')]
+    import os
+    base = os.environ if env is None else env
     logs = d / 'logs'
     procs: list[NodeProcess] = []
     try:
-        if record:
-            nice = ['--nice', str(recorder_nice)] if recorder_nice else []
-            procs.append(start(*RECORDER, nice + recorder_args(d, timing, storage, namespace),
-                               logs, env))
-        if deployment == 'composed':
-            inside = [exe for _, exe in GRAPH if exe not in own]
-            procs.append(start(*COMPOSED, ['--nodes', ','.join(inside)]
-                               + ([] if local_bus else ['--no-local-bus']) + args, logs, env))
-            own_env = None if env is None else normal_priority(env)
-            procs += [start(pkg, exe, args, logs, own_env) for pkg, exe in GRAPH if exe in own]
-        else:
-            procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH]
-        procs.append(start(*SIM, args, logs, env))
+        for p in graph_processes(d, timing, storage, record, namespace, deployment,
+                                 recorder_nice, local_bus, own):
+            extra = p.env_additions(base)
+            procs.append(start(p.pkg, p.exe, p.command_args(), logs,
+                               {**base, **extra} if extra else env))
     except BaseException:
         stop_all(procs)
         raise
@@ -193,12 +171,8 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
     :raises GraphBusy: another graph runs in the namespace (nothing started or written).
     """
     check_graph_free(namespace)
-    if interactive:
-        param_overrides = {**(param_overrides or {})}
-        param_overrides['ethd_sim'] = {**param_overrides.get('ethd_sim', {}),
-                                       'interactive': True, 'exit_when_done': False}
-    scn, d = prepare(name, out, timing, overrides, param_overrides, namespace=namespace,
-                     deployment=deployment)
+    scn, d = prepare_up(name, out, timing, overrides, param_overrides, namespace, deployment,
+                        interactive)
     budget = timeout if timeout is not None else math.inf if interactive else \
         60.0 + scn.duration * (40.0 if timing == 'lockstep' else 3.0)
     procs = start_graph(d, timing, storage, True, env, namespace, deployment)

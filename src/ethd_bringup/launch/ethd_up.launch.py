@@ -1,15 +1,23 @@
 """
 ``ros2 launch ethd_bringup ethd_up.launch.py scenario:=fig12_smooth timing:=lockstep out:=runs``.
 
-The ROS-install twin of ``ethd up``: writes ``<out>/<scenario>/{scenario.yaml, params.yaml}``
-with the same code, starts the recorder and the five nodes with that params file (all of them
-with ``-r __ns:=<namespace>`` when ``namespace:=/NS`` is given; ``deployment:=auto`` composes
-the four processing nodes into one process below 6 cores, as ``ethd up`` does), and shuts
-everything down (SIGINT) when the sim has played the scenario. Analyse the bag afterwards with
-``ethd analyze <out>/<scenario>/bag``.
+The ROS-install twin of ``ethd up``, with its options as launch arguments: ``scenario``,
+``timing`` (lockstep, realtime; default as ``ethd up``: lockstep, real time when interactive),
+``interactive:=true`` (the finger target from ``ethd teleop`` or RViz, until Ctrl-C, like
+``ethd up --interactive``), ``profile`` (default, paper), ``set`` (``--set`` overrides, space
+separated, shell quoting: ``set:="duration=9 controller.mode=switch"``), ``namespace``,
+``deployment``, ``out``, ``storage`` and ``record``. It writes
+``<out>/<scenario>/{scenario.yaml, params.yaml}`` and declares the processes with the same
+code as ``ethd up`` (:func:`ethd_bringup.graph_run.prepare_up`,
+:func:`ethd_bringup.graph_plan.graph_processes`), and shuts everything down (SIGINT) when the
+sim ends: when it has played the scenario, or, interactive, at Ctrl-C. Unlike ``ethd up`` it
+neither checks for another graph in the namespace first nor analyses the bag: run
+``ethd analyze <out>/<scenario>/bag`` afterwards.
 """
 
+import os
 from pathlib import Path
+import shlex
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
@@ -18,62 +26,83 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+#: launch's spellings of a boolean argument
+TRUE, FALSE = ('true', 'True', '1'), ('false', 'False', '0')
+
+
+def _flag(name, context):
+    """The boolean launch argument ``name``."""
+    value = LaunchConfiguration(name).perform(context)
+    if value not in TRUE + FALSE:
+        raise ValueError(f'{name}:={value}: expected true or false')
+    return value in TRUE
+
 
 def _graph(context):
     from ethd_bag.schema import normalise_namespace
-    from ethd_bringup.graph_run import REALTIME_PRIORITY, RECORDER_NICE, prepare, recorder_args
-    from ethd_bringup.nodes import COMPOSED, GRAPH, RECORDER, SIM, resolve_deployment
+    from ethd_bringup.graph_plan import graph_processes
+    from ethd_bringup.graph_run import prepare_up
+    from ethd_bringup.nodes import resolve_deployment
     from ethd_bringup.process import dds_profile_env
-    from ethd_ros.node_main import PRIORITY_ENV
-    scenario = LaunchConfiguration('scenario').perform(context)
-    timing = LaunchConfiguration('timing').perform(context)
-    out = Path(LaunchConfiguration('out').perform(context))
-    record = LaunchConfiguration('record').perform(context).lower() == 'true'
-    ns = normalise_namespace(LaunchConfiguration('namespace').perform(context))
-    deployment = resolve_deployment(LaunchConfiguration('deployment').perform(context))
-    _, d = prepare(scenario, out, timing, record=record, namespace=ns, deployment=deployment)
-    realtime = timing == 'realtime'
-    # real time, composed: the loop's two processes ask for SCHED_FIFO (as ethd up does)
-    # every node: the graph's Fast DDS profile (a 4 s lease), unless one is set, as ethd up
-    profile = dds_profile_env()
-    env = {**profile, PRIORITY_ENV: str(REALTIME_PRIORITY)} \
-        if realtime and deployment == 'composed' else profile
-    params = str(d / 'params.yaml')
-    remap = ['-r', f'__ns:={ns}'] if ns else []  # what ethd up gives every process
+    from ethd_bringup.up_options import scenario_overrides, up_scenario, up_timing
+
+    def arg(name):
+        return LaunchConfiguration(name).perform(context)
+    interactive = _flag('interactive', context)
+    record = _flag('record', context)
+    timing = up_timing(arg('timing'), interactive)
+    ns = normalise_namespace(arg('namespace'))
+    deployment = resolve_deployment(arg('deployment'))
+    overrides = scenario_overrides(arg('profile'), shlex.split(arg('set')))
+    _, d = prepare_up(up_scenario(arg('scenario'), interactive, 'fig12_smooth'),
+                      Path(arg('out')), timing, overrides, namespace=ns, deployment=deployment,
+                      interactive=interactive, record=record)
+    profile = dds_profile_env()  # the graph's Fast DDS profile (a 4 s lease) unless one is set
     actions = []
-    if record:
-        nice = ['--nice', str(RECORDER_NICE)] if realtime else []
-        actions.append(Node(package=RECORDER[0], executable=RECORDER[1], output='screen',
-                            arguments=nice + recorder_args(d, timing, namespace=ns),
-                            additional_env=profile))
-    if deployment == 'composed':
-        actions.append(Node(package=COMPOSED[0], executable=COMPOSED[1], parameters=[params],
-                            output='screen', ros_arguments=remap, additional_env=env))
-    else:
-        actions += [Node(package=pkg, executable=exe, parameters=[params], output='screen',
-                         ros_arguments=remap, additional_env=profile) for pkg, exe in GRAPH]
-    sim = Node(package=SIM[0], executable=SIM[1], parameters=[params], output='screen',
-               ros_arguments=remap, additional_env=env)
-    actions.append(sim)
+    for p in graph_processes(d, timing, arg('storage'), record, ns, deployment):
+        # Node writes the one --ros-args itself, then -r __ns:= (namespace), --params-file
+        actions.append(Node(package=p.pkg, executable=p.exe, arguments=list(p.arguments),
+                            namespace=p.namespace or None,
+                            parameters=[p.params_file] if p.params_file else None,
+                            output='screen',
+                            additional_env={**profile, **p.env_additions(os.environ)}))
+    sim = actions[-1]
     actions.append(RegisterEventHandler(OnProcessExit(
-        target_action=sim, on_exit=[EmitEvent(event=Shutdown(reason='scenario played'))])))
+        target_action=sim, on_exit=[EmitEvent(event=Shutdown(reason='the sim ended'))])))
     return actions
 
 
 def generate_launch_description():
-    """The launch description."""
+    """The launch description: ``ethd up``'s options as arguments, then the graph."""
+    from ethd_bringup.nodes import DEPLOYMENTS, SEPARATE_MIN_CORES
+    from ethd_bringup.up_options import INTERACTIVE_SCENARIO, TIMINGS
+    from ethd_sim.profiles import profile_names
     return LaunchDescription([
-        DeclareLaunchArgument('scenario', default_value='fig12_smooth',
-                              description='bundled scenario name or YAML path'),
-        DeclareLaunchArgument('timing', default_value='lockstep',
-                              description='lockstep (sim time) or realtime'),
+        DeclareLaunchArgument('scenario', default_value='',
+                              description='bundled scenario name or YAML path (default: '
+                                          f'fig12_smooth, interactive: {INTERACTIVE_SCENARIO})'),
+        DeclareLaunchArgument('timing', default_value='', choices=['', *TIMINGS],
+                              description='lockstep (sim time) or realtime (default: lockstep, '
+                                          'realtime when interactive)'),
+        DeclareLaunchArgument('interactive', default_value='false', choices=[*TRUE, *FALSE],
+                              description='the finger target from ethd/operator_target (ethd '
+                                          'teleop) and /clicked_point, until Ctrl-C'),
+        DeclareLaunchArgument('profile', default_value='', choices=['', *profile_names()],
+                              description="hardware profile (default: the scenario's own "
+                                          "'profile' key, else default)"),
+        DeclareLaunchArgument('set', default_value='',
+                              description='scenario overrides KEY=VALUE, space separated '
+                                          '(shell quoting), over the profile and the file'),
         DeclareLaunchArgument('out', default_value='ethd_runs', description='output directory'),
-        DeclareLaunchArgument('record', default_value='true', description='record a bag'),
+        DeclareLaunchArgument('storage', default_value='mcap', choices=['mcap', 'sqlite3'],
+                              description='bag storage'),
+        DeclareLaunchArgument('record', default_value='true', choices=[*TRUE, *FALSE],
+                              description='record a bag'),
         DeclareLaunchArgument('namespace', default_value='',
                               description='ROS namespace of the whole graph, e.g. /left'),
-        DeclareLaunchArgument('deployment', default_value='auto',
+        DeclareLaunchArgument('deployment', default_value='auto', choices=list(DEPLOYMENTS),
                               description='separate (a process per node), composed (the four '
-                                          'processing nodes in one), auto (composed below 6 '
-                                          'cores)'),
+                                          'processing nodes in one), auto (composed below '
+                                          f'{SEPARATE_MIN_CORES} cores)'),
         OpaqueFunction(function=_graph),
     ])

@@ -82,7 +82,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 def _profile_sets(args: argparse.Namespace) -> list[str]:
     """``--profile NAME`` as the override ``profile=NAME``, before the ``--set`` ones."""
-    return ([f'profile={args.profile}'] if args.profile else []) + list(args.set)
+    from ethd_bringup.up_options import scenario_overrides
+    return scenario_overrides(args.profile, args.set)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -97,21 +98,23 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _cmd_up(args: argparse.Namespace) -> int:
     from ethd_bringup.experiment import run_graph
+    from ethd_bringup.up_options import up_scenario, up_timing
     args.set = _profile_sets(args)
+    timing = up_timing('lockstep' if args.lockstep else 'realtime' if args.realtime else None,
+                       args.interactive)
     if args.interactive:
         from ethd_bringup.graph_run import up
-        timing = 'lockstep' if args.lockstep else 'realtime'
         print('interactive: the finger target follows ethd/operator_target and /clicked_point '
               '(run `ethd teleop` in another terminal); Ctrl-C stops', flush=True)
-        d = up(args.scenario or 'interactive', Path(args.out), timing, args.set, args.storage,
-               namespace=args.namespace, deployment=args.deployment, interactive=True)
+        d = up(up_scenario(args.scenario, True), Path(args.out), timing, args.set,
+               args.storage, namespace=args.namespace, deployment=args.deployment,
+               interactive=True)
         print(f'interactive session stopped: bag in {d / "bag"}')
         # Ctrl-C is how a session ends (0); SIGTERM stopped it from outside (143)
         return 0 if _stopped_by['signal'] == signal.SIGINT else 128 + _stopped_by['signal']
     if not args.scenario:
         print('ethd up: give a SCENARIO (or --interactive)', file=sys.stderr)
         return 2
-    timing = 'realtime' if args.realtime else 'lockstep'
     metrics, rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
                                    timing, args.namespace, deployment=args.deployment)
     _report_skipped(rec)

@@ -1,8 +1,8 @@
 """
 ``ros2 launch ethd_tools ethd_up.launch.py scenario:=fig12_smooth timing:=lockstep out:=runs``.
 
-The launch file's old name: it includes ``ethd_bringup``'s ``ethd_up.launch.py`` (same
-arguments: scenario, timing, out, record, namespace).
+The launch file's old name: it includes ``ethd_bringup``'s ``ethd_up.launch.py``, with the
+same arguments.
 """
 
 import os
