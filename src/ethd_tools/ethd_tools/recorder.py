@@ -257,51 +257,109 @@ class Recorder:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the recorder until SIGINT/SIGTERM."""
+    """
+    Run the recorder until SIGINT/SIGTERM; 0, or 2 for a bad start, 1 for a failed write.
+
+    Every way out (a stop signal, an error at start-up, the bag's write failing: a full or
+    read-only disk, a file size limit, any other exception) closes what it can of the bag,
+    removes the node from the executor, shuts the executor down, destroys the node and shuts
+    rclpy down: the node leaves the ROS graph at once instead of staying in other
+    participants' view until its DDS lease runs out.
+    """
     import rclpy
     from rclpy.utilities import remove_ros_args
 
-    from ethd_ros.node_main import init_with_stop_flag, make_executor
+    from ethd_ros.node_main import init_with_stop_flag
 
     raw = sys.argv if argv is None else ['record', *argv]
     args = parse_args(remove_ros_args(raw)[1:])
     stop = init_with_stop_flag(raw)
-    node = rclpy.create_node('ethd_recorder')
+    node = ex = rec = None
     try:
+        node = rclpy.create_node('ethd_recorder')
         try:
             rec = Recorder(node, args)
         except (FileExistsError, OSError, ValueError) as exc:
             print(f'record: error: {exc}', file=sys.stderr)
             return 2
-        if args.executor == 'single':
-            from rclpy.executors import SingleThreadedExecutor
-            ex = SingleThreadedExecutor()
-        else:
-            os.environ['ETHD_EXECUTOR'] = 'events'
-            ex = make_executor()
+        ex = _executor(args.executor)
         ex.add_node(node)
-        if args.nice:
-            try:
-                os.nice(args.nice)
-            except OSError as exc:
-                node.get_logger().warning(f'--nice {args.nice} refused ({exc})')
-        node.create_timer(0.5, rec.discover)
-        node.create_timer(0.05, rec.check_ready)
-        node.create_timer(POLL_PERIOD, rec.poll)
-        node.get_logger().info(f'recording to {args.output}')
-        while stop['signal'] is None:
-            ex.spin_once(timeout_sec=0.1)
-        end = time.monotonic() + max(args.drain, 0.0)
-        rec.last_msg_wall = time.monotonic()
-        while time.monotonic() < end and time.monotonic() - rec.last_msg_wall < 0.2:
-            if not rec.poll():
-                time.sleep(0.01)
-        rec.poll()
-        rec.close()
+        _record(node, rec, ex, args, stop)
+        closing, rec = rec, None
+        closing.close()
         return 0
+    except OSError as exc:  # the bag's write failed: what is finished stays readable
+        print(f'record: error: writing {args.output} failed ({exc}); the bag keeps every '
+              'finished file', file=sys.stderr)
+        return 1
     finally:
+        _release(node, rec, ex)
+
+
+def _executor(kind: str) -> Any:
+    """The recorder's executor: 'single' or 'events' (:func:`ethd_ros.node_main.make_executor`)."""
+    if kind == 'single':
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor()
+    from ethd_ros.node_main import make_executor
+    os.environ['ETHD_EXECUTOR'] = 'events'
+    return make_executor()
+
+
+def _record(node: Any, rec: Recorder, ex: Any, args: argparse.Namespace,
+            stop: dict[str, int | None]) -> None:
+    """Record until a stop signal, then take what is in flight for ``--drain`` s."""
+    if args.nice:
+        try:
+            os.nice(args.nice)
+        except OSError as exc:
+            node.get_logger().warning(f'--nice {args.nice} refused ({exc})')
+    failed: list[OSError] = []
+
+    def poll() -> None:
+        # a write that fails ends the recording: raised from the callback, the executor would
+        # log it as FATAL with a traceback, and go on calling it
+        try:
+            rec.poll()
+        except OSError as exc:
+            failed.append(exc)
+
+    node.create_timer(0.5, rec.discover)
+    node.create_timer(0.05, rec.check_ready)
+    node.create_timer(POLL_PERIOD, poll)
+    node.get_logger().info(f'recording to {args.output}')
+    while stop['signal'] is None and not failed:
+        ex.spin_once(timeout_sec=0.1)
+    if failed:
+        raise failed[0]
+    end = time.monotonic() + max(args.drain, 0.0)
+    rec.last_msg_wall = time.monotonic()
+    while time.monotonic() < end and time.monotonic() - rec.last_msg_wall < 0.2:
+        if not rec.poll():
+            time.sleep(0.01)
+    rec.poll()
+
+
+def _release(node: Any, rec: Recorder | None, ex: Any) -> None:
+    """
+    Close the bag if still open (an error), then the executor, the node and rclpy.
+
+    The EventsExecutor keeps a node's entities in the graph until it is shut down, whether or
+    not the node is destroyed.
+    """
+    import rclpy
+    if rec is not None:
+        try:
+            rec.close()
+        except Exception as exc:  # the write that failed may fail again at the close
+            print(f'record: closing {rec.bag.path} failed too ({exc})', file=sys.stderr)
+    if ex is not None:
+        if node is not None:
+            ex.remove_node(node)
+        ex.shutdown()
+    if node is not None:
         node.destroy_node()
-        rclpy.try_shutdown()
+    rclpy.try_shutdown()
 
 
 def entry() -> None:
