@@ -363,7 +363,9 @@ def cli_page() -> str:
              'the parsers its pass-through commands hand their arguments to. On the pip-only '
              'install `ethd` is `python -m ethd_tools.cli` (after `source scripts/env.sh`), '
              'also installed as `install/lib/ethd_tools/ethd`. Errors print one line and exit '
-             '2.', '', '| command | what it does |', '|---|---|']
+             '2; a graph run that failed (no valid tick, its topics mixed with another '
+             "source's) exits 1; SIGINT and SIGTERM stop a command with 130 and 143.", '',
+             '| command | what it does |', '|---|---|']
     lines += [f'| [`ethd {n}`](#ethd-{n}) | {_md(helps.get(n, ""))} |' for n in sub.choices]
     lines.append('')
     for name, p in sub.choices.items():

@@ -7,6 +7,7 @@ Both leave ``DIR/<scenario>/{bag/, metrics.json, figure.png}`` (the graph run al
 
 from __future__ import annotations
 
+from collections import Counter
 from pathlib import Path
 import time
 from typing import Any
@@ -15,7 +16,7 @@ from ethd_analysis.report import analyse_recording
 from ethd_analysis.rundir import fresh_run_dir
 from ethd_bag.bag_read import Recording, read_recording
 from ethd_bag.bag_write import write_bag
-from ethd_bringup.graph_run import up
+from ethd_bringup.graph_run import GraphError, up
 from ethd_sim.contact2d import CONTACT2D_SCENARIOS
 from ethd_sim.headless import run
 from ethd_sim.scenario import PAPER_SCENARIOS, load_scenario
@@ -63,4 +64,29 @@ def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
     wall = time.perf_counter() - t0
     rec = read_recording(d / 'bag')
     metrics = analyse_recording(rec, d, d.name)
+    check_some_valid(metrics, rec, d)
     return metrics, rec, wall
+
+
+class NoValidTicks(GraphError):
+    """A graph run whose controller refused every tick: it shows nothing of the law."""
+
+    #: the exit code of ``ethd`` (a run that failed, not a bad command line)
+    exit_code = 1
+
+
+def check_some_valid(metrics: dict[str, Any], rec: Recording, d: Path) -> None:
+    """
+    Refuse a run none of whose ticks was valid (OK): zero torque all along, nothing to show.
+
+    :raises NoValidTicks: naming the ticks by status and the reason given most often.
+    """
+    by = metrics.get('ticks_by_status') or {}
+    total = sum(by.values())
+    if not total or by.get('OK', 0):
+        return
+    reasons = Counter(r for r in rec.labels.get('status_reason', []) if r)
+    why = f': {reasons.most_common(1)[0][0]}' if reasons else ''
+    counts = ', '.join(f'{n} {s}' for s, n in by.items() if n)
+    raise NoValidTicks(f'{d.name}: no valid tick in {total} ({counts}){why}. The bag and its '
+                       f'analysis are in {d}')

@@ -25,6 +25,7 @@ import yaml
 
 from ethd_analysis.rundir import fresh_run_dir
 from ethd_bag.schema import TOPICS, normalise_namespace
+from ethd_bringup.graph_claim import GraphClaim
 from ethd_bringup.graph_params import node_parameters, params_file_data
 
 # the plan's names that callers of this module import from it (re-exported)
@@ -168,22 +169,44 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
     :param namespace: the graph's namespace ('' or e.g. '/left'): nodes, topics, recorder.
     :param deployment: 'auto' (composed below 6 cores), 'separate' or 'composed'.
     :raises GraphError: a node failed to start or exited badly, or the run timed out.
-    :raises GraphBusy: another graph runs in the namespace (nothing started or written).
+    :raises GraphBusy: another graph runs or starts in the namespace (nothing started or
+        written).
+    :raises GraphMixed: another source published on the graph's topics while it ran.
     """
-    check_graph_free(namespace)
-    scn, d = prepare_up(name, out, timing, overrides, param_overrides, namespace, deployment,
-                        interactive)
-    budget = timeout if timeout is not None else math.inf if interactive else \
-        60.0 + scn.duration * (40.0 if timing == 'lockstep' else 3.0)
-    procs = start_graph(d, timing, storage, True, env, namespace, deployment)
+    # the claim first, then the look: of two runs started together the later one refuses
+    with GraphClaim(namespace) as claim:
+        check_graph_free(namespace, claim)
+        scn, d = prepare_up(name, out, timing, overrides, param_overrides, namespace,
+                            deployment, interactive)
+        budget = timeout if timeout is not None else math.inf if interactive else \
+            60.0 + scn.duration * (40.0 if timing == 'lockstep' else 3.0)
+        procs = start_graph(d, timing, storage, True, env, namespace, deployment)
+        return _run(scn.name, d, procs, budget, interactive, claim)
+
+
+#: s between two counts of the publishers on the graph's topics while it runs
+MIX_CHECK_PERIOD = 0.5
+
+
+def _run(name: str, d: Path, procs: list[NodeProcess], budget: float, interactive: bool,
+         claim: GraphClaim) -> Path:
+    """Wait for the sim's end (or Ctrl-C), watching the nodes and the topics; stop the rest."""
     sim = procs[-1]
+    topics = [t.name for t in TOPICS]
     try:
         t0 = time.monotonic()
+        next_check, mixed_before = t0 + MIX_CHECK_PERIOD, []
         while sim.proc.poll() is None:
-            if time.monotonic() - t0 > budget:
-                raise GraphError(f'{scn.name}: not done after {budget:.0f} s '
+            now = time.monotonic()
+            if now - t0 > budget:
+                raise GraphError(f'{name}: not done after {budget:.0f} s '
                                  f'(sim log: {sim.tail(2)})')
             _check_alive(procs[:-1])
+            if now >= next_check:  # twice in a row: a count is never too high by chance
+                next_check, mixed = now + MIX_CHECK_PERIOD, claim.mixed(topics)
+                if mixed and mixed_before:
+                    raise GraphMixed(_mixed_text(name, d, claim.namespace, mixed))
+                mixed_before = mixed
             time.sleep(0.05)
         if sim.proc.returncode != 0:
             raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
@@ -194,7 +217,7 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
             stop_all(procs)
         if interactive:
             return d
-        raise Interrupted(f'{scn.name}: interrupted; what was recorded is in {d / "bag"}'
+        raise Interrupted(f'{name}: interrupted; what was recorded is in {d / "bag"}'
                           ) from None
     finally:
         with _no_sigint():
@@ -207,19 +230,37 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
     return d
 
 
+class GraphMixed(GraphError):
+    """Another source published on the graph's topics while it ran: its data are mixed."""
+
+    #: the exit code of ``ethd`` (a run that failed, not a bad command line)
+    exit_code = 1
+
+
+def _mixed_text(name: str, d: Path, ns: str, mixed: list[str]) -> str:
+    import os
+    return (f"{name}: another source publishes in namespace '{ns}' on ROS domain "
+            f"{os.environ.get('ROS_DOMAIN_ID', '0')}: more than one publisher on "
+            f"{', '.join(mixed)} (a second graph, a bag player?). The two would mix: stopped; "
+            f"what was recorded is in {d / 'bag'}")
+
+
 class GraphBusy(EthdError):
     """Another ETHD graph already runs in the namespace on this ROS domain."""
 
 
-def check_graph_free(namespace: str = '') -> None:
+def check_graph_free(namespace: str = '', claim: GraphClaim | None = None) -> None:
     """
     Refuse to start a second graph where one runs: the two would mix their data.
 
+    :param claim: this run's claim on the namespace: an older claim there (a run that claimed
+        it first, still starting or running) refuses this one too.
     :raises GraphBusy: naming what runs, and what to do instead.
     """
     import os
     names = [pkg for pkg, _ in GRAPH] + [SIM[0], RECORDER_NODE]
-    found = graph_occupants(namespace, names, [t.name for t in TOPICS])
+    found = graph_occupants(namespace, names, [t.name for t in TOPICS],
+                            also=claim.older if claim is not None else None)
     if found:
         ns = '/' + namespace.strip('/')
         raise GraphBusy(

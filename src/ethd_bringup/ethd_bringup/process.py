@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 import contextlib
 from dataclasses import dataclass
 import math
@@ -131,7 +131,8 @@ def wait_for_nodes(names: set[str], timeout: float, namespace: str = '') -> set[
 
 
 def graph_occupants(namespace: str, node_names: list[str], topics: list[str],
-                    wait: float = 2.5, poll: float = 0.1, settle: float = 0.3) -> list[str]:
+                    wait: float = 2.5, poll: float = 0.1, settle: float = 0.3,
+                    also: Callable[[], list[str]] | None = None) -> list[str]:
     """
     What already runs of a graph in ``namespace`` on this ROS domain: nodes and publishers.
 
@@ -144,6 +145,8 @@ def graph_occupants(namespace: str, node_names: list[str], topics: list[str],
     graph keeps busy (measured: a 0.7 s watch missed the graph there), so a free namespace
     costs the whole ``wait``.
 
+    :param also: asked at every look: more that occupies the namespace (another run's claim,
+        :mod:`ethd_bringup.graph_claim`), counted with the nodes.
     :return: e.g. ``['node /ethd_sim', 'publisher on /joint_states']``; empty: the namespace is
         free.
     """
@@ -156,7 +159,7 @@ def graph_occupants(namespace: str, node_names: list[str], topics: list[str],
         while True:
             now = time.monotonic()
             nodes = [f'node {prefix}{n}' for n, s in sorted(node.get_node_names_and_namespaces())
-                     if s == ns and n in node_names]
+                     if s == ns and n in node_names] + (also() if also is not None else [])
             pubs = [f'publisher on {prefix}{t}' for t in topics
                     if node.count_publishers(prefix + t) > 0]
             if nodes and pubs and nodes + pubs != seen:  # (the first sighting differs too)

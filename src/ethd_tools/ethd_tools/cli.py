@@ -491,6 +491,8 @@ def main(argv: list[str] | None = None) -> int:
     """
     Entry point; errors of the project print one line and exit 2.
 
+    A graph run that failed (no valid tick, its topics mixed with another source's) exits 1.
+
     SIGINT (Ctrl-C) and SIGTERM (a process manager, ``timeout``, a closed session) stop a
     command the same way: what it started is stopped, what is finished is kept, and the exit
     code is 130 (SIGINT) or 143 (SIGTERM).
@@ -507,7 +509,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f'ethd {args.cmd}: {exc}', file=sys.stderr)
             return 128 + _stopped_by['signal']
         print(f'ethd {args.cmd}: error: {exc}', file=sys.stderr)
-        return 2
+        return getattr(exc, 'exit_code', 2)  # 1: a run that failed (no valid tick, mixed)
     except KeyboardInterrupt:
         print(f'ethd {args.cmd}: interrupted', file=sys.stderr)
         return 128 + _stopped_by['signal']
