@@ -12,12 +12,9 @@ logs/}``.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-import contextlib
 import math
 from pathlib import Path
 import signal
-import threading
 import time
 from typing import Any
 
@@ -213,15 +210,13 @@ def _run(name: str, d: Path, procs: list[NodeProcess], budget: float, interactiv
         time.sleep(0.3)  # the last step's messages reach the recorder
     except KeyboardInterrupt:
         # Ctrl-C: the terminal sent SIGINT to every node too; let them finish and close the bag
-        with _no_sigint():
-            stop_all(procs)
+        stop_all(procs)  # (a second Ctrl-C meanwhile is held off)
         if interactive:
             return d
         raise Interrupted(f'{name}: interrupted; what was recorded is in {d / "bag"}'
                           ) from None
     finally:
-        with _no_sigint():
-            codes = stop_all(procs)
+        codes = stop_all(procs)
     bad = {n: c for n, c in codes.items() if c != 0}
     if bad:
         raise GraphError('exited badly: ' + ', '.join(
@@ -272,19 +267,6 @@ def check_graph_free(namespace: str = '', claim: GraphClaim | None = None) -> No
 
 class Interrupted(EthdError):
     """A graph run stopped by SIGINT (Ctrl-C); its nodes stopped cleanly."""
-
-
-@contextlib.contextmanager
-def _no_sigint() -> Iterator[None]:
-    """Ignore SIGINT while the nodes stop (a second Ctrl-C must not abandon them)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield  # only the main thread gets signals (and may set their handlers)
-        return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
 
 
 def _exit_text(code: int) -> str:

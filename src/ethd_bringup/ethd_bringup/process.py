@@ -172,5 +172,26 @@ def graph_occupants(namespace: str, node_names: list[str], topics: list[str],
 
 
 def stop_all(procs: list[NodeProcess]) -> dict[str, int]:
-    """SIGINT every process (last started first); their exit codes."""
-    return {p.name: p.stop() for p in reversed(procs)}
+    """
+    SIGINT every process (last started first); their exit codes.
+
+    SIGINT and SIGTERM are held off meanwhile (:func:`signals_held`): a second Ctrl-C, or a
+    SIGTERM after it, must not abandon the processes not yet stopped.
+    """
+    with signals_held():
+        return {p.name: p.stop() for p in reversed(procs)}
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Ignore SIGINT and SIGTERM for the block (in the main thread; elsewhere: nothing)."""
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        yield  # only the main thread gets signals (and may set their handlers)
+        return
+    old = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)

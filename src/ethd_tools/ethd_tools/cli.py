@@ -223,10 +223,22 @@ def _cmd_smoke(args: argparse.Namespace) -> int:
     return smoke(timeout=args.timeout)
 
 
+def _kept_on_interrupt(what: str, where: Path) -> BaseException:
+    """What a command stopped by a signal raises: one line saying where what it made is."""
+    from ethd_bringup.graph_run import Interrupted
+    return Interrupted(f'interrupted; {what} are in {where}')
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     if args.realtime:
+        import tempfile
+
         from ethd_tools.bench_realtime import bench_realtime
-        report = bench_realtime(args.duration, args.levers)
+        out = Path(tempfile.mkdtemp(prefix='ethd_bench_rt_'))
+        try:
+            report = bench_realtime(args.duration, args.levers, out=out)
+        except KeyboardInterrupt:
+            raise _kept_on_interrupt('the runs so far (bags, logs)', out) from None
         if args.json:
             Path(args.json).write_text(json.dumps(report, indent=2, default=str) + '\n')
         print(report['table'])
@@ -240,15 +252,21 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_soak(args: argparse.Namespace) -> int:
-    if args.faults:
-        from ethd_tools.soak_faults import soak_faults
-        res = soak_faults(args.minutes, Path(args.out) if args.out else None)
-        tail = [f"whole run: {json.dumps(res['whole_run'])}", f"figure: {res['figure']}"]
-    else:
-        from ethd_tools.bench_realtime import soak
-        res = soak(args.minutes, Path(args.out) if args.out else None)
-        tail = ['resident memory growth, first to last minute (MB): '
-                + json.dumps(res['rss_growth_mb'])]
+    import tempfile
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(
+        prefix='ethd_soak_faults_' if args.faults else 'ethd_soak_'))
+    try:
+        if args.faults:
+            from ethd_tools.soak_faults import soak_faults
+            res = soak_faults(args.minutes, out)
+            tail = [f"whole run: {json.dumps(res['whole_run'])}", f"figure: {res['figure']}"]
+        else:
+            from ethd_tools.bench_realtime import soak
+            res = soak(args.minutes, out)
+            tail = ['resident memory growth, first to last minute (MB): '
+                    + json.dumps(res['rss_growth_mb'])]
+    except KeyboardInterrupt:
+        raise _kept_on_interrupt('the bag so far and the logs', out) from None
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2, default=str) + '\n')
     print(res['table'])

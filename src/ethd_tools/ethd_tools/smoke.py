@@ -19,9 +19,11 @@ def smoke(timeout: float = 20.0) -> int:
     """
     from ethd_bringup.process import start, stop_all, wait_for_nodes
     logs = Path(tempfile.mkdtemp(prefix='ethd_smoke_'))
-    procs = [start(pkg, exe, [], logs) for pkg, exe in NODES]
+    procs: list = []
     wanted = {pkg for pkg, _ in NODES}
-    try:
+    try:  # a signal while they start stops the ones started
+        for pkg, exe in NODES:
+            procs.append(start(pkg, exe, [], logs))
         seen = wait_for_nodes(wanted, timeout)
         time.sleep(1.0)  # let every node finish starting before it is stopped
     finally:

@@ -141,10 +141,17 @@ class Injector:
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                            timeout=duration + 60)
         elif name == 'CPU hog':
-            hogs = [subprocess.Popen([sys.executable, '-c', _HOG.format(duration)])
-                    for _ in range(os.cpu_count() or 2)]
-            for h in hogs:
-                h.wait(timeout=duration + 30)
+            hogs: list[subprocess.Popen] = []
+            try:  # a stop signal meanwhile ends them too
+                for _ in range(os.cpu_count() or 2):
+                    hogs.append(subprocess.Popen([sys.executable, '-c', _HOG.format(duration)]))
+                for h in hogs:
+                    h.wait(timeout=duration + 30)
+            finally:
+                for h in hogs:
+                    if h.poll() is None:
+                        h.kill()
+                        h.wait()
         else:
             raise ValueError(f'unknown fault {name!r}')
         return FaultEvent(name, start, time.time())

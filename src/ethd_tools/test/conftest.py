@@ -1,5 +1,5 @@
 """
-Shared fixture: the four paper experiments headless, once per pytest process.
+Shared fixtures: the four paper experiments headless, once per pytest process; an Xvfb screen.
 
 ``make test`` runs each graph test file in a pytest process of its own, so it plays the four
 runs once beforehand into the directory named by :data:`CACHE_ENV` (``ethd experiment
@@ -9,6 +9,9 @@ again in every process. Without the variable (a file run alone) it runs them its
 
 import os
 from pathlib import Path
+import select
+import shutil
+import subprocess
 
 import pytest
 
@@ -38,3 +41,29 @@ def paper_runs(tmp_path_factory):
         metrics, rec, _ = run_headless(name, out, [])
         runs[name] = (metrics, rec)
     return out, runs
+
+
+#: the X server of the window tests (``scripts/setup.sh`` installs it as root)
+XVFB = shutil.which('Xvfb')
+
+
+@pytest.fixture(scope='module')
+def display():
+    """A fresh Xvfb server on a free display (``-displayfd``): its DISPLAY value."""
+    if XVFB is None:
+        pytest.skip('Xvfb is not installed (scripts/setup.sh installs it with apt-get when '
+                    'run as root or with sudo)')
+    r, w = os.pipe()
+    proc = subprocess.Popen([XVFB, '-displayfd', str(w), '-screen', '0', '1280x900x24',
+                             '-nolisten', 'tcp'], pass_fds=(w,), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    os.close(w)
+    try:
+        ready, _, _ = select.select([r], [], [], 20.0)
+        number = os.read(r, 64).decode().strip() if ready else ''
+        assert number.isdigit(), f'Xvfb did not start (exit code {proc.poll()})'
+        yield f':{number}'
+    finally:
+        os.close(r)
+        proc.terminate()
+        proc.wait(timeout=10)

@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-import select
 import shutil
 import subprocess
 import time
@@ -36,25 +35,6 @@ XVFB = shutil.which('Xvfb')
 SHOTS = ['--screenshot-at', '0.55', '--screenshot-at', '0.8']
 needs_xvfb = pytest.mark.skipif(XVFB is None, reason='Xvfb is not installed (scripts/setup.sh '
                                 'installs it with apt-get when run as root or with sudo)')
-
-
-@pytest.fixture(scope='module')
-def display():
-    """A fresh Xvfb server on a free display (``-displayfd``): its DISPLAY value."""
-    r, w = os.pipe()
-    proc = subprocess.Popen([XVFB, '-displayfd', str(w), '-screen', '0', '1280x900x24',
-                             '-nolisten', 'tcp'], pass_fds=(w,), stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    os.close(w)
-    try:
-        ready, _, _ = select.select([r], [], [], 20.0)
-        number = os.read(r, 64).decode().strip() if ready else ''
-        assert number.isdigit(), f'Xvfb did not start (exit code {proc.poll()})'
-        yield f':{number}'
-    finally:
-        os.close(r)
-        proc.terminate()
-        proc.wait(timeout=10)
 
 
 def _view(args: list[str], display: str, logs: Path, timeout: float = 90.0) -> str:

@@ -174,6 +174,8 @@ class ViewApp:
         self.shots = screenshot_paths(args.screenshot, args.screenshots) \
             if args.screenshot else []
         self._shots_taken = 0
+        #: the signal (SIGINT, SIGTERM) that asked the window to close, if one did
+        self.stop_signal: int | None = None
         self.timer = self.fig.canvas.new_timer(interval=FRAME_MS)
         self.timer.add_callback(self.tick)
         self.timer.start()
@@ -221,6 +223,9 @@ class ViewApp:
     # --- frames ----------------------------------------------------------------------------------
     def tick(self) -> None:
         """One frame: take the source's data, update the artists, draw, maybe a screenshot."""
+        if self.stop_signal is not None:  # SIGINT / SIGTERM came: close, draw nothing more
+            self.quit()
+            return
         now = time.monotonic()
         dt, self._last = now - self._last, now
         shown = bool(self.fig.canvas.get_tk_widget().winfo_ismapped())
@@ -281,25 +286,41 @@ class ViewApp:
             self.live.close()
             self.live = None
 
-    def run(self) -> None:
-        """The Tk main loop, until the window closes (or SIGINT / SIGTERM)."""
+    def run(self) -> int | None:
+        """
+        The Tk main loop, until the window closes (or SIGINT / SIGTERM).
+
+        :return: the signal that closed it, or None (the window was closed).
+        """
+        def on_signal(signum: int, _frame: object) -> None:
+            # the next frame closes the window: a handler runs between any two bytecodes,
+            # closing it from inside a frame's drawing broke that frame
+            if self.stop_signal is None:
+                self.stop_signal = signum
         for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, lambda *_: self.quit())
+            signal.signal(sig, on_signal)
         try:
             self.plt.show()
         finally:
             self.close_source()
+        return self.stop_signal
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the view; a project error prints one line and returns 2."""
+    """
+    Run the view; a project error prints one line and returns 2.
+
+    Closed by SIGINT or SIGTERM it returns 128 + the signal (130, 143).
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args, ros = parse_args(argv)
         bag = BagSource(args.bag, args.rate, args.start, args.paused) if args.bag else None
         check_display()
         app = ViewApp(args, ros, bag)
-        app.run()
+        sig = app.run()
+        if sig is not None:  # Ctrl-C 130, SIGTERM 143, as every ethd command
+            return 128 + sig
     except EthdError as exc:
         print(f'ethd view: error: {exc}', file=sys.stderr)
         return 2
