@@ -3,8 +3,9 @@
 
 Real processes in a session of their own: Ctrl-C (SIGINT to the process group, as a terminal
 sends it) ends ``ethd up --interactive`` with exit 0 and a lockstep ``ethd up`` with 130
-(the bag kept); SIGTERM to ``ethd`` alone (``kill PID``) ends either with 143. Every node's
-log and ``ethd``'s own output are free of FATAL lines, tracebacks and "Unknown child".
+(the bag kept); SIGTERM to ``ethd`` alone (``kill PID``) ends either, and ``ethd experiment``,
+with 143. Every node's log and ``ethd``'s own output are free of FATAL lines, tracebacks and
+"Unknown child".
 """
 
 from __future__ import annotations
@@ -44,15 +45,16 @@ def _wait_for_graph(proc: subprocess.Popen, timeout: float = 90.0) -> None:
 
 
 @pytest.mark.parametrize('args, sig, to_group, code', [
-    (('--interactive',), signal.SIGINT, True, 0),
-    (('--interactive',), signal.SIGTERM, False, 143),
-    (('fig12_smooth',), signal.SIGINT, True, 130),
+    (('up', '--interactive'), signal.SIGINT, True, 0),
+    (('up', '--interactive'), signal.SIGTERM, False, 143),
+    (('up', 'fig12_smooth'), signal.SIGINT, True, 130),
+    (('experiment', 'fig12_smooth'), signal.SIGTERM, False, 143),
 ])
 def test_up_stops_cleanly_on_a_signal(tmp_path, args, sig, to_group, code):
     out = tmp_path / 'out'
     log = tmp_path / 'ethd.log'
     with open(log, 'w') as f:
-        proc = subprocess.Popen([sys.executable, '-m', 'ethd_tools.cli', 'up', *args,
+        proc = subprocess.Popen([sys.executable, '-m', 'ethd_tools.cli', *args,
                                  '--out', str(out)], stdout=f, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, cwd=ROOT, start_new_session=True)
     try:
