@@ -1,0 +1,37 @@
+"""The graph's processes as data: command lines and the real-time priority of each."""
+
+from pathlib import Path
+
+from ethd_bringup.graph_plan import graph_processes
+from ethd_ros.node_main import PRIORITY_ENV
+
+D = Path('/tmp/runs/fig12_smooth')
+
+
+def test_composed_real_time_priorities():
+    procs = {p.exe: p for p in graph_processes(D, 'realtime', deployment='composed',
+                                               own=('estimator',))}
+    assert list(procs) == ['record', 'composed', 'estimator', 'sim']
+    assert procs['composed'].arguments == ('--nodes', 'ring_driver,virtual_env,controller')
+    for loop in ('composed', 'sim'):  # SCHED_FIFO unless the environment names a priority
+        assert procs[loop].env_additions({}) == {PRIORITY_ENV: '20'}
+        assert procs[loop].env_additions({PRIORITY_ENV: '5'}) == {}
+    # a node in its own process runs at normal priority, whatever the environment says
+    assert procs['estimator'].env_additions({PRIORITY_ENV: '20'}) == {PRIORITY_ENV: '0'}
+    assert procs['estimator'].env_additions({}) == {}
+    assert procs['record'].env_additions({}) == {}
+
+
+def test_command_lines():
+    procs = graph_processes(D, 'lockstep', namespace='left', deployment='separate')
+    assert all(p.namespace == '/left' for p in procs)
+    sim = procs[-1]
+    assert sim.command_args() == ['--ros-args', '-r', '__ns:=/left', '--params-file',
+                                  str(D / 'params.yaml')]
+    rec = procs[0].command_args()
+    assert rec.count('--ros-args') == 1 and rec[-3:] == ['--ros-args', '-r', '__ns:=/left']
+    assert '--nice' not in rec  # lockstep: the recorder at normal priority
+    root = graph_processes(D, 'realtime', deployment='separate')
+    assert '--ros-args' not in root[0].command_args()  # the recorder: no ROS argument
+    assert root[0].arguments[:2] == ('--nice', '5')
+    assert all(p.env_additions({}) == {} for p in root)  # separate: no SCHED_FIFO
