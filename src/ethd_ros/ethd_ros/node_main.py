@@ -10,7 +10,7 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
   collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
   stay short, and the interpreter switches threads every 0.2 ms instead of 5 ms.
 - ``ETHD_PROFILE=/tmp/prof-{pid}.out``: a cProfile of the spin loop, written at the stop.
-- Signals: the process owns SIGINT and SIGTERM (rclpy is initialised without its own
+- Signals: the process owns SIGINT, SIGTERM and SIGHUP (rclpy is initialised without its own
   handlers). A handler only sets a flag; the spin loop sees it within ``SPIN_SLICE``, stops
   running callbacks, and only then are the nodes closed and destroyed and the context shut
   down. No callback is interrupted by KeyboardInterrupt (the EventsExecutor logs that as
@@ -45,6 +45,8 @@ SWITCH_INTERVAL = 0.0002
 PROFILE_ENV = 'ETHD_PROFILE'
 #: s, the longest ``spin_once`` wait: a signal stops the loop within this
 SPIN_SLICE = 0.1
+#: the signals that stop a node, the recorder or the player cleanly
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 def make_executor(context: rclpy.Context | None = None) -> Executor:
@@ -186,7 +188,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
         if 'Unable to convert call argument' not in str(exc) and rclpy.ok():
             raise
     finally:
-        for sig in (signal.SIGINT, signal.SIGTERM):  # a second Ctrl-C during teardown
+        for sig in STOP_SIGNALS:  # a second Ctrl-C during teardown
             signal.signal(sig, signal.SIG_IGN)
         for node in reversed(nodes):
             close = getattr(node, 'close', None)
@@ -204,10 +206,13 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: list[str] | None = 
 def init_with_stop_flag(args: list[str] | None,
                         raise_until_armed: bool = False) -> dict[str, int | None]:
     """
-    ``rclpy.init`` for processes that stop on SIGINT/SIGTERM themselves (nodes, recorder, player).
+    ``rclpy.init`` for processes that stop on a signal themselves (nodes, recorder, player).
 
     rclpy's own handlers are replaced by ones that only set ``flag['signal']``: the tool's loop
-    checks it, then closes its files properly.
+    checks it, then closes its files properly and leaves the ROS graph. The signals are
+    :data:`STOP_SIGNALS`: SIGINT, SIGTERM, and SIGHUP (a closed terminal, a dropped ssh
+    session: by default it killed the process on the spot, its node then stayed in the
+    others' view of the graph for its DDS lease), unless SIGHUP is ignored (``nohup``).
 
     :param raise_until_armed: until ``flag['armed']`` is set (the spin loop starts), a signal
         raises KeyboardInterrupt instead, so that a start-up that waits (a device that does not
@@ -221,7 +226,9 @@ def init_with_stop_flag(args: list[str] | None,
         if flag['armed'] is None:
             raise KeyboardInterrupt
 
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    for sig in STOP_SIGNALS:
+        if sig == signal.SIGHUP and signal.getsignal(sig) == signal.SIG_IGN:
+            continue  # started under nohup: a hang-up is not a stop
+        signal.signal(sig, on_signal)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     return flag

@@ -2,12 +2,12 @@
 The recorder leaves the ROS graph on every way out, at once: no ``/ethd_recorder`` ghost.
 
 A real recorder process is stopped each way (stopped as ``ethd up`` stops it, SIGINT to its
-process group as a terminal's Ctrl-C, SIGTERM, an error at start-up, its bag's write failing
-under a file size limit), and an rclpy node of this test process watches the graph: the name
-``ethd_recorder`` must be gone within :data:`GONE_WITHIN` s of the exit. The recorder runs
-without the graph's Fast DDS profile, on Fast DDS's default 20 s lease, so that only a node
-that really left the graph passes; a SIGKILLed recorder (no chance to leave) shows that the
-watch sees a ghost.
+process group as a terminal's Ctrl-C, SIGTERM, SIGHUP as a closed terminal sends it, an error
+at start-up, its bag's write failing under a file size limit), and an rclpy node of this test
+process watches the graph: the name ``ethd_recorder`` must be gone within
+:data:`GONE_WITHIN` s of the exit. The recorder runs without the graph's Fast DDS profile, on
+Fast DDS's default 20 s lease, so that only a node that really left the graph passes; a
+SIGKILLed recorder (no chance to leave) shows that the watch sees a ghost.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def _linger(node, since: float, limit: float) -> float:
     return time.monotonic() - since
 
 
-@pytest.mark.parametrize('way', ['stopped', 'ctrl-c', 'sigterm', 'write fails'])
+@pytest.mark.parametrize('way', ['stopped', 'ctrl-c', 'sigterm', 'hang-up', 'write fails'])
 def test_recorder_leaves_the_graph_when_it_stops(tmp_path, way):
     bag, log = tmp_path / 'bag', tmp_path / 'record.log'
     with graph_watcher('ethd_test_recorder_watch') as node:
@@ -80,6 +80,8 @@ def test_recorder_leaves_the_graph_when_it_stops(tmp_path, way):
                 os.killpg(proc.pid, signal.SIGINT)
             elif way == 'sigterm':
                 proc.send_signal(signal.SIGTERM)
+            elif way == 'hang-up':  # its terminal closed
+                proc.send_signal(signal.SIGHUP)
             rc = proc.wait(10)
             gone = _linger(node, time.monotonic(), 10)
         finally:
