@@ -364,7 +364,8 @@ def cli_page() -> str:
              'install `ethd` is `python -m ethd_tools.cli` (after `source scripts/env.sh`), '
              'also installed as `install/lib/ethd_tools/ethd`. Errors print one line and exit '
              '2; a graph run that failed (no valid tick, its topics mixed with another '
-             "source's) exits 1; SIGINT and SIGTERM stop a command with 130 and 143.", '',
+             "source's) exits 1; SIGINT, SIGTERM and SIGHUP stop a command with 130, 143 and 129.",
+             '',
              '| command | what it does |', '|---|---|']
     lines += [f'| [`ethd {n}`](#ethd-{n}) | {_md(helps.get(n, ""))} |' for n in sub.choices]
     lines.append('')

@@ -495,12 +495,12 @@ def _check_namespace(args: argparse.Namespace) -> None:
                               "separated by single '/', e.g. /left") from None
 
 
-#: the last stopping signal seen (SIGINT or SIGTERM): the exit code is 128 + it
+#: the last stopping signal seen (SIGINT, SIGTERM, SIGHUP): the exit code is 128 + it
 _stopped_by: dict[str, int] = {'signal': signal.SIGINT}
 
 
 def _stop_on_signal(signum: int, _frame: object) -> None:
-    """SIGINT / SIGTERM: leave the command through KeyboardInterrupt (its clean-up runs)."""
+    """SIGINT / SIGTERM / SIGHUP: leave the command through KeyboardInterrupt (clean-up runs)."""
     _stopped_by['signal'] = signum
     raise KeyboardInterrupt
 
@@ -511,13 +511,14 @@ def main(argv: list[str] | None = None) -> int:
 
     A graph run that failed (no valid tick, its topics mixed with another source's) exits 1.
 
-    SIGINT (Ctrl-C) and SIGTERM (a process manager, ``timeout``, a closed session) stop a
-    command the same way: what it started is stopped, what is finished is kept, and the exit
-    code is 130 (SIGINT) or 143 (SIGTERM).
+    SIGINT (Ctrl-C), SIGTERM (a process manager, ``timeout``) and SIGHUP (a closed terminal;
+    not under ``nohup``) stop a command the same way: what it started is stopped, what is
+    finished is kept, and the exit code is 130 (SIGINT), 143 (SIGTERM) or 129 (SIGHUP).
     """
     args = build_parser().parse_args(argv)
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, _stop_on_signal)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        if sig != signal.SIGHUP or signal.getsignal(sig) != signal.SIG_IGN:  # (nohup)
+            signal.signal(sig, _stop_on_signal)
     try:
         _check_namespace(args)
         return args.func(args)

@@ -31,6 +31,8 @@ GRAPH = {'ethd_sim', 'ethd_ring_driver', 'ethd_estimator', 'ethd_controller',
          'ethd_virtual_env'}
 SIGNALS = [pytest.param(signal.SIGINT, True, id='ctrl-c'),
            pytest.param(signal.SIGTERM, False, id='sigterm')]
+#: and a closed terminal: SIGHUP to the process group, exit 129
+HANG_UP = pytest.param(signal.SIGHUP, True, id='hang-up')
 
 
 def _wait_for_nodes(proc: subprocess.Popen, names: set[str], log: Path, any_of: bool = False,
@@ -159,7 +161,7 @@ def test_bench_realtime(tmp_path, sig, to_group):
     assert 'ethd bench: interrupted; the runs so far (bags, logs) are in /' in text, text
 
 
-@pytest.mark.parametrize('sig, to_group', SIGNALS)
+@pytest.mark.parametrize('sig, to_group', [*SIGNALS, HANG_UP])
 def test_smoke(tmp_path, sig, to_group):
     log = tmp_path / 'ethd.log'
     proc = _ethd(['smoke', '--timeout', '60'], log)
