@@ -169,7 +169,7 @@ def test_smoke(tmp_path, sig, to_group):
     _check(_stop(proc, sig, to_group, log), sig, log)
 
 
-@pytest.mark.parametrize('sig, to_group', SIGNALS)
+@pytest.mark.parametrize('sig, to_group', [*SIGNALS, HANG_UP])
 def test_view(tmp_path, display, sig, to_group):
     log = tmp_path / 'ethd.log'
     proc = _ethd(['view'], log, dict(os.environ, DISPLAY=display))

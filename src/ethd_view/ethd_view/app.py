@@ -288,7 +288,7 @@ class ViewApp:
 
     def run(self) -> int | None:
         """
-        The Tk main loop, until the window closes (or SIGINT / SIGTERM).
+        The Tk main loop, until the window closes (or SIGINT / SIGTERM / SIGHUP).
 
         :return: the signal that closed it, or None (the window was closed).
         """
@@ -297,8 +297,9 @@ class ViewApp:
             # closing it from inside a frame's drawing broke that frame
             if self.stop_signal is None:
                 self.stop_signal = signum
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, on_signal)
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            if sig != signal.SIGHUP or signal.getsignal(sig) != signal.SIG_IGN:  # (nohup)
+                signal.signal(sig, on_signal)
         try:
             self.plt.show()
         finally:
@@ -310,7 +311,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     Run the view; a project error prints one line and returns 2.
 
-    Closed by SIGINT or SIGTERM it returns 128 + the signal (130, 143).
+    Closed by SIGINT, SIGTERM or SIGHUP it returns 128 + the signal (130, 143, 129).
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
