@@ -12,22 +12,26 @@ logs/}``.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-import contextlib
 import math
 from pathlib import Path
 import signal
-import threading
 import time
 from typing import Any
 
 import yaml
 
 from ethd_analysis.rundir import fresh_run_dir
-from ethd_bag.schema import CLOCK, MARKERS, TOPICS, normalise_namespace
+from ethd_bag.schema import TOPICS, normalise_namespace
+from ethd_bringup.graph_claim import GraphClaim
 from ethd_bringup.graph_params import node_parameters, params_file_data
+
+# the plan's names that callers of this module import from it (re-exported)
+from ethd_bringup.graph_plan import REALTIME_PRIORITY as REALTIME_PRIORITY
+from ethd_bringup.graph_plan import RECORD_SPLIT, graph_processes
+from ethd_bringup.graph_plan import RECORDER_NICE as RECORDER_NICE
+from ethd_bringup.graph_plan import recorder_args as recorder_args
+from ethd_bringup.graph_plan import ros_args as ros_args
 from ethd_bringup.nodes import (
-    COMPOSED,
     GRAPH,
     RECORDER,
     RECORDER_NODE,
@@ -36,27 +40,14 @@ from ethd_bringup.nodes import (
     resolve_deployment,
 )
 from ethd_bringup.process import NodeProcess, graph_occupants, start, stop_all
+from ethd_bringup.up_options import interactive_params
 from ethd_device.errors import EthdError
 from ethd_ros.node_main import PRIORITY_ENV
 from ethd_sim.scenario import load_scenario
 
-#: SCHED_FIFO priority of the nodes in real time (``ethd up --realtime``).
-REALTIME_PRIORITY = 20
-#: s of messages per bag file of a graph run: a recorder killed with SIGKILL (no chance to close
-#: its file) loses at most the last split, the finished ones form a readable bag
-RECORD_SPLIT = 2.0
-#: How much lower the recorder runs in real time (``nice``).
-RECORDER_NICE = 5
-
 
 class GraphError(EthdError):
     """A graph run failed (a node died, timed out, or left no bag)."""
-
-
-def ros_args(namespace: str = '') -> list[str]:
-    """``--ros-args`` and, in a namespace, ``-r __ns:=<namespace>``."""
-    ns = normalise_namespace(namespace)
-    return ['--ros-args', *(['-r', f'__ns:={ns}'] if ns else [])]
 
 
 def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
@@ -91,24 +82,21 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     return scn, d
 
 
-def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = '',
-                  split: float = RECORD_SPLIT) -> list[str]:
+def prepare_up(name: str, out: Path, timing: str, overrides: list[str] | None = None,
+               param_overrides: dict[str, dict[str, Any]] | None = None, namespace: str = '',
+               deployment: str = 'auto', interactive: bool = False,
+               record: bool = True) -> tuple[Any, Path]:
     """
-    The recorder's command line for a graph run in ``d`` (the sim waits for its ready).
+    :func:`prepare` for ``ethd up`` and its launch file: interactive, the sim's parameters too.
 
-    :param namespace: the graph's namespace: the recorder runs in it, and records its topics
-        (the topic names are relative: resolved in the recorder's namespace).
-    :param split: s of messages per bag file (0: one file). Split, a recorder killed with
-        SIGKILL leaves a readable bag of every finished file.
+    :param interactive: the sim takes the finger target from outside and runs until stopped
+        (:func:`ethd_bringup.up_options.interactive_params`).
+    :return: the scenario and its run directory.
     """
-    wait = [t.name for t in TOPICS] + [MARKERS[0]] + (
-        [CLOCK[0]] if timing == 'lockstep' else [])
-    # real time: the EventsExecutor (the SingleThreadedExecutor's exact receive stamps cost 60 %
-    # of a core at 1 kHz x 7 topics, measured: the loop then misses periods on 2 cores)
-    args = ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
-            '--stamps', 'header' if timing == 'lockstep' else 'receive',
-            '--executor', 'events', '--max-duration', str(split), '--wait-topics', *wait]
-    return args + (ros_args(namespace) if normalise_namespace(namespace) else [])
+    if interactive:
+        param_overrides = interactive_params(param_overrides)
+    return prepare(name, out, timing, overrides, param_overrides, record, namespace,
+                   deployment)
 
 
 def normal_priority(env: dict[str, str]) -> dict[str, str]:
@@ -128,8 +116,11 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
 
-    The sim waits for its subscribers before step 0. Returns the processes, the sim last.
+    The processes are :func:`ethd_bringup.graph_plan.graph_processes`' (the launch file
+    declares the same). The sim waits for its subscribers before step 0. Returns the
+    processes, the sim last.
 
+    :param env: the processes' environment (default: this process's).
     :param namespace: every process runs with ``--ros-args -r __ns:=<namespace>``.
     :param deployment: 'separate' (a process per node), 'composed' (the four processing
         nodes in one process with the in-process bus) or 'auto' (composed below 6 cores);
@@ -142,33 +133,18 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
 
     In real time and composed, the two processes of the loop (sim and composed nodes) ask for
     SCHED_FIFO priority :data:`REALTIME_PRIORITY` (refused without the right: logged, normal
-    priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``. Not when separate: five FIFO
-    processes of equal priority on two cores starve each other's DDS threads (measured: 1 %
-    fresh ticks against 60 % without).
+    priority) unless ``ETHD_RT_PRIORITY`` is set in ``env``.
     """
-    deployment = resolve_deployment(deployment)
-    if timing == 'realtime' and deployment == 'composed':
-        import os
-        env = {PRIORITY_ENV: str(REALTIME_PRIORITY), **(env if env is not None else os.environ)}
-    if recorder_nice is None:
-        recorder_nice = RECORDER_NICE if timing == 'realtime' else 0
-    args = [*ros_args(namespace), '--params-file', str(d / 'params.yaml')]
+    import os
+    base = os.environ if env is None else env
     logs = d / 'logs'
     procs: list[NodeProcess] = []
     try:
-        if record:
-            nice = ['--nice', str(recorder_nice)] if recorder_nice else []
-            procs.append(start(*RECORDER, nice + recorder_args(d, timing, storage, namespace),
-                               logs, env))
-        if deployment == 'composed':
-            inside = [exe for _, exe in GRAPH if exe not in own]
-            procs.append(start(*COMPOSED, ['--nodes', ','.join(inside)]
-                               + ([] if local_bus else ['--no-local-bus']) + args, logs, env))
-            own_env = None if env is None else normal_priority(env)
-            procs += [start(pkg, exe, args, logs, own_env) for pkg, exe in GRAPH if exe in own]
-        else:
-            procs += [start(pkg, exe, args, logs, env) for pkg, exe in GRAPH]
-        procs.append(start(*SIM, args, logs, env))
+        for p in graph_processes(d, timing, storage, record, namespace, deployment,
+                                 recorder_nice, local_bus, own):
+            extra = p.env_additions(base)
+            procs.append(start(p.pkg, p.exe, p.command_args(), logs,
+                               {**base, **extra} if extra else env))
     except BaseException:
         stop_all(procs)
         raise
@@ -190,41 +166,57 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
     :param namespace: the graph's namespace ('' or e.g. '/left'): nodes, topics, recorder.
     :param deployment: 'auto' (composed below 6 cores), 'separate' or 'composed'.
     :raises GraphError: a node failed to start or exited badly, or the run timed out.
-    :raises GraphBusy: another graph runs in the namespace (nothing started or written).
+    :raises GraphBusy: another graph runs or starts in the namespace (nothing started or
+        written).
+    :raises GraphMixed: another source published on the graph's topics while it ran.
     """
-    check_graph_free(namespace)
-    if interactive:
-        param_overrides = {**(param_overrides or {})}
-        param_overrides['ethd_sim'] = {**param_overrides.get('ethd_sim', {}),
-                                       'interactive': True, 'exit_when_done': False}
-    scn, d = prepare(name, out, timing, overrides, param_overrides, namespace=namespace,
-                     deployment=deployment)
-    budget = timeout if timeout is not None else math.inf if interactive else \
-        60.0 + scn.duration * (40.0 if timing == 'lockstep' else 3.0)
-    procs = start_graph(d, timing, storage, True, env, namespace, deployment)
+    # the claim first, then the look: of two runs started together the later one refuses
+    with GraphClaim(namespace) as claim:
+        check_graph_free(namespace, claim)
+        scn, d = prepare_up(name, out, timing, overrides, param_overrides, namespace,
+                            deployment, interactive)
+        budget = timeout if timeout is not None else math.inf if interactive else \
+            60.0 + scn.duration * (40.0 if timing == 'lockstep' else 3.0)
+        procs = start_graph(d, timing, storage, True, env, namespace, deployment)
+        return _run(scn.name, d, procs, budget, interactive, claim)
+
+
+#: s between two counts of the publishers on the graph's topics while it runs
+MIX_CHECK_PERIOD = 0.5
+
+
+def _run(name: str, d: Path, procs: list[NodeProcess], budget: float, interactive: bool,
+         claim: GraphClaim) -> Path:
+    """Wait for the sim's end (or Ctrl-C), watching the nodes and the topics; stop the rest."""
     sim = procs[-1]
+    topics = [t.name for t in TOPICS]
     try:
         t0 = time.monotonic()
+        next_check, mixed_before = t0 + MIX_CHECK_PERIOD, []
         while sim.proc.poll() is None:
-            if time.monotonic() - t0 > budget:
-                raise GraphError(f'{scn.name}: not done after {budget:.0f} s '
+            now = time.monotonic()
+            if now - t0 > budget:
+                raise GraphError(f'{name}: not done after {budget:.0f} s '
                                  f'(sim log: {sim.tail(2)})')
             _check_alive(procs[:-1])
+            if now >= next_check:  # twice in a row: a count is never too high by chance
+                next_check, mixed = now + MIX_CHECK_PERIOD, claim.mixed(topics)
+                if mixed and mixed_before:
+                    raise GraphMixed(_mixed_text(name, d, claim.namespace, mixed))
+                mixed_before = mixed
             time.sleep(0.05)
         if sim.proc.returncode != 0:
             raise GraphError(f'sim exited with code {sim.proc.returncode}: {sim.tail()}')
         time.sleep(0.3)  # the last step's messages reach the recorder
     except KeyboardInterrupt:
         # Ctrl-C: the terminal sent SIGINT to every node too; let them finish and close the bag
-        with _no_sigint():
-            stop_all(procs)
+        stop_all(procs)  # (a second Ctrl-C meanwhile is held off)
         if interactive:
             return d
-        raise Interrupted(f'{scn.name}: interrupted; what was recorded is in {d / "bag"}'
+        raise Interrupted(f'{name}: interrupted; what was recorded is in {d / "bag"}'
                           ) from None
     finally:
-        with _no_sigint():
-            codes = stop_all(procs)
+        codes = stop_all(procs)
     bad = {n: c for n, c in codes.items() if c != 0}
     if bad:
         raise GraphError('exited badly: ' + ', '.join(
@@ -233,19 +225,37 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
     return d
 
 
+class GraphMixed(GraphError):
+    """Another source published on the graph's topics while it ran: its data are mixed."""
+
+    #: the exit code of ``ethd`` (a run that failed, not a bad command line)
+    exit_code = 1
+
+
+def _mixed_text(name: str, d: Path, ns: str, mixed: list[str]) -> str:
+    import os
+    return (f"{name}: another source publishes in namespace '{ns}' on ROS domain "
+            f"{os.environ.get('ROS_DOMAIN_ID', '0')}: more than one publisher on "
+            f"{', '.join(mixed)} (a second graph, a bag player?). The two would mix: stopped; "
+            f"what was recorded is in {d / 'bag'}")
+
+
 class GraphBusy(EthdError):
     """Another ETHD graph already runs in the namespace on this ROS domain."""
 
 
-def check_graph_free(namespace: str = '') -> None:
+def check_graph_free(namespace: str = '', claim: GraphClaim | None = None) -> None:
     """
     Refuse to start a second graph where one runs: the two would mix their data.
 
+    :param claim: this run's claim on the namespace: an older claim there (a run that claimed
+        it first, still starting or running) refuses this one too.
     :raises GraphBusy: naming what runs, and what to do instead.
     """
     import os
     names = [pkg for pkg, _ in GRAPH] + [SIM[0], RECORDER_NODE]
-    found = graph_occupants(namespace, names, [t.name for t in TOPICS])
+    found = graph_occupants(namespace, names, [t.name for t in TOPICS],
+                            also=claim.older if claim is not None else None)
     if found:
         ns = '/' + namespace.strip('/')
         raise GraphBusy(
@@ -257,19 +267,6 @@ def check_graph_free(namespace: str = '') -> None:
 
 class Interrupted(EthdError):
     """A graph run stopped by SIGINT (Ctrl-C); its nodes stopped cleanly."""
-
-
-@contextlib.contextmanager
-def _no_sigint() -> Iterator[None]:
-    """Ignore SIGINT while the nodes stop (a second Ctrl-C must not abandon them)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield  # only the main thread gets signals (and may set their handlers)
-        return
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
 
 
 def _exit_text(code: int) -> str:

@@ -82,7 +82,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 def _profile_sets(args: argparse.Namespace) -> list[str]:
     """``--profile NAME`` as the override ``profile=NAME``, before the ``--set`` ones."""
-    return ([f'profile={args.profile}'] if args.profile else []) + list(args.set)
+    from ethd_bringup.up_options import scenario_overrides
+    return scenario_overrides(args.profile, args.set)
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
@@ -97,21 +98,23 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _cmd_up(args: argparse.Namespace) -> int:
     from ethd_bringup.experiment import run_graph
+    from ethd_bringup.up_options import up_scenario, up_timing
     args.set = _profile_sets(args)
+    timing = up_timing('lockstep' if args.lockstep else 'realtime' if args.realtime else None,
+                       args.interactive)
     if args.interactive:
         from ethd_bringup.graph_run import up
-        timing = 'lockstep' if args.lockstep else 'realtime'
         print('interactive: the finger target follows ethd/operator_target and /clicked_point '
               '(run `ethd teleop` in another terminal); Ctrl-C stops', flush=True)
-        d = up(args.scenario or 'interactive', Path(args.out), timing, args.set, args.storage,
-               namespace=args.namespace, deployment=args.deployment, interactive=True)
+        d = up(up_scenario(args.scenario, True), Path(args.out), timing, args.set,
+               args.storage, namespace=args.namespace, deployment=args.deployment,
+               interactive=True)
         print(f'interactive session stopped: bag in {d / "bag"}')
         # Ctrl-C is how a session ends (0); SIGTERM stopped it from outside (143)
         return 0 if _stopped_by['signal'] == signal.SIGINT else 128 + _stopped_by['signal']
     if not args.scenario:
         print('ethd up: give a SCENARIO (or --interactive)', file=sys.stderr)
         return 2
-    timing = 'realtime' if args.realtime else 'lockstep'
     metrics, rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
                                    timing, args.namespace, deployment=args.deployment)
     _report_skipped(rec)
@@ -220,10 +223,22 @@ def _cmd_smoke(args: argparse.Namespace) -> int:
     return smoke(timeout=args.timeout)
 
 
+def _kept_on_interrupt(what: str, where: Path) -> BaseException:
+    """What a command stopped by a signal raises: one line saying where what it made is."""
+    from ethd_bringup.graph_run import Interrupted
+    return Interrupted(f'interrupted; {what} are in {where}')
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     if args.realtime:
+        import tempfile
+
         from ethd_tools.bench_realtime import bench_realtime
-        report = bench_realtime(args.duration, args.levers)
+        out = Path(tempfile.mkdtemp(prefix='ethd_bench_rt_'))
+        try:
+            report = bench_realtime(args.duration, args.levers, out=out)
+        except KeyboardInterrupt:
+            raise _kept_on_interrupt('the runs so far (bags, logs)', out) from None
         if args.json:
             Path(args.json).write_text(json.dumps(report, indent=2, default=str) + '\n')
         print(report['table'])
@@ -240,16 +255,22 @@ def _cmd_soak(args: argparse.Namespace) -> int:
     if args.deployment and not args.faults:
         from ethd_device.errors import ConfigError
         raise ConfigError('--deployment is an option of the fault soak: add --faults')
-    if args.faults:
-        from ethd_tools.soak_faults import DEFAULT_DEPLOYMENT, soak_faults
-        res = soak_faults(args.minutes, Path(args.out) if args.out else None,
-                          deployment=args.deployment or DEFAULT_DEPLOYMENT)
-        tail = [f"whole run: {json.dumps(res['whole_run'])}", f"figure: {res['figure']}"]
-    else:
-        from ethd_tools.bench_realtime import soak
-        res = soak(args.minutes, Path(args.out) if args.out else None)
-        tail = ['resident memory growth, first to last minute (MB): '
-                + json.dumps(res['rss_growth_mb'])]
+    import tempfile
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(
+        prefix='ethd_soak_faults_' if args.faults else 'ethd_soak_'))
+    try:
+        if args.faults:
+            from ethd_tools.soak_faults import DEFAULT_DEPLOYMENT, soak_faults
+            res = soak_faults(args.minutes, out,
+                              deployment=args.deployment or DEFAULT_DEPLOYMENT)
+            tail = [f"whole run: {json.dumps(res['whole_run'])}", f"figure: {res['figure']}"]
+        else:
+            from ethd_tools.bench_realtime import soak
+            res = soak(args.minutes, out)
+            tail = ['resident memory growth, first to last minute (MB): '
+                    + json.dumps(res['rss_growth_mb'])]
+    except KeyboardInterrupt:
+        raise _kept_on_interrupt('the bag so far and the logs', out) from None
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2, default=str) + '\n')
     print(res['table'])
@@ -484,12 +505,12 @@ def _check_namespace(args: argparse.Namespace) -> None:
                               "separated by single '/', e.g. /left") from None
 
 
-#: the last stopping signal seen (SIGINT or SIGTERM): the exit code is 128 + it
+#: the last stopping signal seen (SIGINT, SIGTERM, SIGHUP): the exit code is 128 + it
 _stopped_by: dict[str, int] = {'signal': signal.SIGINT}
 
 
 def _stop_on_signal(signum: int, _frame: object) -> None:
-    """SIGINT / SIGTERM: leave the command through KeyboardInterrupt (its clean-up runs)."""
+    """SIGINT / SIGTERM / SIGHUP: leave the command through KeyboardInterrupt (clean-up runs)."""
     _stopped_by['signal'] = signum
     raise KeyboardInterrupt
 
@@ -498,13 +519,16 @@ def main(argv: list[str] | None = None) -> int:
     """
     Entry point; errors of the project print one line and exit 2.
 
-    SIGINT (Ctrl-C) and SIGTERM (a process manager, ``timeout``, a closed session) stop a
-    command the same way: what it started is stopped, what is finished is kept, and the exit
-    code is 130 (SIGINT) or 143 (SIGTERM).
+    A graph run that failed (no valid tick, its topics mixed with another source's) exits 1.
+
+    SIGINT (Ctrl-C), SIGTERM (a process manager, ``timeout``) and SIGHUP (a closed terminal;
+    not under ``nohup``) stop a command the same way: what it started is stopped, what is
+    finished is kept, and the exit code is 130 (SIGINT), 143 (SIGTERM) or 129 (SIGHUP).
     """
     args = build_parser().parse_args(argv)
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, _stop_on_signal)
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        if sig != signal.SIGHUP or signal.getsignal(sig) != signal.SIG_IGN:  # (nohup)
+            signal.signal(sig, _stop_on_signal)
     try:
         _check_namespace(args)
         return args.func(args)
@@ -514,7 +538,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f'ethd {args.cmd}: {exc}', file=sys.stderr)
             return 128 + _stopped_by['signal']
         print(f'ethd {args.cmd}: error: {exc}', file=sys.stderr)
-        return 2
+        return getattr(exc, 'exit_code', 2)  # 1: a run that failed (no valid tick, mixed)
     except KeyboardInterrupt:
         print(f'ethd {args.cmd}: interrupted', file=sys.stderr)
         return 128 + _stopped_by['signal']
