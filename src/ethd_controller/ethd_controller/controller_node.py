@@ -161,6 +161,9 @@ PARAMS = [
     Param('force_limit', D.force_limit, 'N, the largest force the device puts on the ring '
           '(|J^-T tau|, whatever the law asks: the torque is scaled down, direction kept, and '
           'the state says saturated)', lo=FORCE_LIMIT_RANGE[0], hi=FORCE_LIMIT_RANGE[1]),
+    Param('gain_schedule_max', D.gain_schedule_max, 'past the timing bound by a factor r up to '
+          'this, every loop runs with K / r^2 and B / r (the delay margin r times larger); '
+          'beyond it, zero torque (1: no schedule)', lo=1.0, hi=10.0),
     Param('gain_ramp', D.gain_ramp, 's, a gain set at run time (k_t, b_t, k_e, b_e, '
           'beta_floor) comes in linearly over this (0: at once)', lo=0.0, hi=10.0),
     Param('rate', float(CONTROL_RATE), "Hz, control rate (the sim's step rate: sets the "

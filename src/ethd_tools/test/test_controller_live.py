@@ -37,7 +37,10 @@ def controller(tmp_path, request):
 
 
 # real time on a shared 2-core machine: rerun when a neighbour's load slows the stand-in chain
+# the fallback itself: no gain schedule (by default a loop this late runs with scheduled gains,
+# unit-tested in test_timing_guard.py)
 @pytest.mark.flaky(reruns=2, reruns_delay=2)
+@pytest.mark.parametrize('controller', [['-p', 'gain_schedule_max:=1.0']], indirect=True)
 def test_slow_loop_falls_back_with_a_reason_and_ramps_back(controller):
     node = rclpy.create_node('ethd_test_fake_chain')
     states: list[tuple[float, int, float, str, float, float]] = []
@@ -58,7 +61,7 @@ def test_slow_loop_falls_back_with_a_reason_and_ramps_back(controller):
 
         t_slow = time.monotonic()
         # 11 ms old on arrival: fresh for the stale check (20 ms), too slow for the loop (the
-        # delay, latency + 1.5 periods, is over the 9 ms bound)
+        # delay, latency + 1.5 periods, is over the 6.3 ms bound)
         chain.lag = 0.011
         time.sleep(1.0)
         slow = [s for s in states if s[0] > t_slow + 0.5]

@@ -124,7 +124,8 @@ def test_every_deployment_names_a_process_the_graph_starts_and_its_priority():
     fifo = {PRIORITY_ENV: '20', 'X': '1'}
     assert PRIORITY_ENV not in restart_env(DEPLOYMENTS['estimator-apart'], fifo)
     assert restart_env(DEPLOYMENTS['composed'], fifo) == fifo  # the loop's process: FIFO again
-    assert DEPLOYMENTS['separate'].config.priority == 0
+    # as ros2 run starts it: no priority set, the sim and the controller ask for FIFO themselves
+    assert DEPLOYMENTS['separate'].config.priority is None
 
 
 class _Proc:
