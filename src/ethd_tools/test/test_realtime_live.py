@@ -23,6 +23,7 @@ import rclpy
 from ethd_bringup.graph_run import prepare, start_graph
 from ethd_bringup.process import start, stop_all
 from ethd_msgs.msg import ControllerState
+from ethd_ros.node_main import PRIORITY_ENV
 
 # Real-time tests depend on the shared 2-core machine's load: they pass alone every time, and
 # in a full suite run now and then one falls behind; rerun (pytest-rerunfailures) up to twice.
@@ -78,7 +79,11 @@ def test_realtime_estimator_stopped_and_restarted(ros, tmp_path, how):
     # the card's deployment: every node a process of its own, at 1 kHz
     _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=120'],
                    WIDE_GUARD_SLOW, record=False, deployment='separate')
-    procs = start_graph(d, 'realtime', record=False, deployment='separate')
+    # every node at normal priority: on 2 cores the sim and the controller at SCHED_FIFO (their
+    # default) leave the 300 Hz nodes too little to keep the finger fresh (measured: 21.7 %
+    # fresh ticks, and in a loaded run under 1 %); this test is about the restart's pick-up
+    env = {**os.environ, PRIORITY_ENV: '0'}
+    procs = start_graph(d, 'realtime', env=env, record=False, deployment='separate')
     obs = Observer('ethd_test_realtime', ('/ethd/controller_state', '/ethd/finger'))
     try:
         def running():
@@ -109,7 +114,8 @@ def test_realtime_estimator_stopped_and_restarted(ros, tmp_path, how):
                         (s.torque[0] != 0.0 or s.torque[1] != 0.0)]
         assert not nonzero_late, 'torque commanded from a stale finger estimate'
         restarted = start('ethd_estimator', 'estimator',
-                          ['--ros-args', '--params-file', str(d / 'params.yaml')], d / 'logs')
+                          ['--ros-args', '--params-file', str(d / 'params.yaml')], d / 'logs',
+                          env=env)
         procs[procs.index(est)] = restarted
         n = len(obs.states())
         t_restart = time.monotonic()
