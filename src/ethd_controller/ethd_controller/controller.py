@@ -358,7 +358,8 @@ class Controller:
         self._sent: deque[tuple[float, tuple[float, float]]] = deque(maxlen=SENT_HISTORY)
         self._ramp = GainRamp()
         self._scheduling = False  # the last tick ran with gains scheduled on the loop's delay
-        self._in_use = self.params  # the parameters of the last tick (ramped gains)
+        self._ramped = self.params  # the parameters of the last tick, gains ramped in
+        self._in_use = self.params  # and as it ran with them (scheduled on the loop's delay)
         self._resume: int | None = None  # status of the last tick if it was not OK
         self._zero_ticks = 0  # zero-torque ticks in a row before it
 
@@ -413,7 +414,7 @@ class Controller:
                 (self.params.mode, self.params.tracking_frame, self.params.derivative):
             self._diff_prev = None  # and the differences
         was = self.params.finger_radius_source
-        self._ramp.start(self._in_use, new, new.gain_ramp, new.dt)
+        self._ramp.start(self._ramped, new, new.gain_ramp, new.dt)
         self.params, self._law = new, law
         self._radius.configure(new.radius_gate(), new.dt)
         if new.finger_radius_source != was:  # the estimate runs only while in use
@@ -473,7 +474,7 @@ class Controller:
 
     def _guarded(self, inp: ControlInputs) -> ControlOutput:
         verdict = self._guard.update(inp.period, inp.joint_age, self.applied_age(inp))
-        self._in_use = self._ramp.apply(self.params)
+        self._ramped = self._in_use = self._ramp.apply(self.params)
         self._ramp.tick()
         g = self._guard
         r = g.schedule_delay / g.bound

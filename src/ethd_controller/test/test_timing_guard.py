@@ -155,6 +155,16 @@ def test_a_late_loop_is_scheduled_softer_and_comes_back():
     assert outs[-1].torque == pytest.approx(ok.torque, rel=1e-9) and outs[-1].reason == ''
 
 
+def test_a_gain_change_while_scheduled_ramps_from_the_gains_set_not_the_scheduled_ones():
+    ctl = Controller(ControllerParams(mode='switch'))
+    for _ in range(400):
+        late = ctl.step(_fresh(1 / 360, 0.012))
+    assert 'gains scheduled' in late.reason
+    ctl.set_params(b_t=(0.66, 0.3))  # K_t as it was: nothing of it may ramp
+    after = ctl.step(_fresh(1 / 360, 0.012))
+    assert after.torque[0] == pytest.approx(late.torque[0], rel=0.05)
+
+
 def test_controller_falls_back_and_comes_back_smoothly():
     # past the schedule (here: no schedule) the torque is zero until the loop is on time again
     ctl = Controller(ControllerParams(mode='switch', gain_schedule_max=1.0))
