@@ -104,7 +104,7 @@ def normal_priority(env: dict[str, str]) -> dict[str, str]:
     ``env`` without the real-time priority: the environment of a node in its own process.
 
     In the composed real-time graph a node of its own runs at normal priority: a third
-    SCHED_FIFO process on two cores starves the others' DDS threads (as five do, separate).
+    SCHED_FIFO process on two cores starves the others' DDS threads.
     """
     return {k: v for k, v in env.items() if k != PRIORITY_ENV}
 
