@@ -481,8 +481,7 @@ def tick_inputs(world: LocalWorld, geometry: Any, stamp: int, now: int, js: Any,
     arr = (lambda name: None) if arrived is None else \
         (lambda name: arrived.get(name, math.inf))
     nan2 = (math.nan, math.nan)
-    joints = None if js is None else \
-        by_name(js.name, js.position, js.velocity, getattr(js, 'effort', ()))
+    joints = by_name(js.name, js.position, js.velocity, js.effort) if js is not None else None
     q, dq = (joints.position, joints.velocity) if joints is not None else (nan2, nan2)
     if all(map(math.isfinite, q)):
         ring, j = fk_jacobian(geometry, *q)

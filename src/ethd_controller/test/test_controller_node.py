@@ -25,7 +25,7 @@ def _hdr(stamp_ns: int) -> SimpleNamespace:
 
 def _msgs(stamp_ns: int, measurement_age: float = 0.001) -> tuple:
     js = SimpleNamespace(header=_hdr(stamp_ns), name=['joint1', 'joint2'], position=list(Q),
-                         velocity=[0.0, 0.0])
+                         velocity=[0.0, 0.0], effort=[])
     v2 = SimpleNamespace
     fs = SimpleNamespace(header=_hdr(stamp_ns), valid=True, measurement_age=measurement_age,
                          position_base=v2(x=0.001, y=WORKSPACE_CENTRE[1]),
