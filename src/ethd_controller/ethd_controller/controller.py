@@ -75,6 +75,8 @@ from ethd_device.device import (
     MAX_SPEED,
     RING_RADIUS,
     UNIT_TOLERANCE,
+    WORKSPACE_X,
+    WORKSPACE_Y,
     DeviceParams,
 )
 from ethd_device.errors import ConfigError, KinematicsError
@@ -88,6 +90,16 @@ TRACKING_FRAMES = ('base', 'relative')
 #: how the laws take the "s" of eqs (2) and (6) (see the module docstring)
 DERIVATIVES = ('estimate', 'difference')
 STATUS_OK, STATUS_STALE, STATUS_INVALID, STATUS_TIMING = 0, 1, 2, 3
+#: m, how far beyond the workspace (``ethd_device.device.WORKSPACE_X`` / ``WORKSPACE_Y``) the
+#: ring may be before its pose is refused: the joint range alone admits poses the device
+#: is not used in (a pushed or dragged ring, joint readings that are consistent but wrong)
+WORKSPACE_MARGIN = 0.02
+#: m, slack of the jump check on top of MAX_SPEED x the time between two joint states (a few
+#: encoder counts at the distal link's length are 0.1 mm)
+JUMP_SLACK = 0.001
+#: s, how long the ring's pose must be continuous again after a jump before torque resumes
+#: (then through the torque ramp: the refusal is longer than RESUME_RAMP_AFTER)
+JUMP_HOLD = 0.05
 #: s of zero torque in a row after which control resumes through the torque ramp: the device
 #: may have drifted by then (a tick or two of a refused input cannot move it noticeably)
 RESUME_RAMP_AFTER = 0.01
@@ -361,6 +373,11 @@ class Controller:
         self._ramped = self.params  # the parameters of the last tick, gains ramped in
         self._in_use = self.params  # and as it ran with them (scheduled on the loop's delay)
         self._resume: int | None = None  # status of the last tick if it was not OK
+        # (sample time, ring position) of the last joint state, and the time until which a
+        # jump of the ring's pose keeps the torque refused
+        self._last_ring: tuple[float, tuple[float, float]] | None = None
+        self._jump_until = -math.inf
+        self._jump_reason = ''
         self._zero_ticks = 0  # zero-torque ticks in a row before it
 
     def _delay_bound(self, p: ControllerParams) -> float:
@@ -516,6 +533,36 @@ class Controller:
                             env_force=(k * out.env_force[0], k * out.env_force[1]),
                             reason=verdict.reason)
 
+    def _pose_fault(self, ring: tuple[float, float], stamp: float) -> str:
+        """
+        Why the ring's pose from the encoders is refused, or ''.
+
+        Outside the workspace by more than :data:`WORKSPACE_MARGIN`; or a jump: farther from
+        the last joint state's pose than :data:`~ethd_device.device.MAX_SPEED` allows in the
+        time between their samples (plus :data:`JUMP_SLACK`). A jump keeps the torque refused
+        until the pose has been continuous for :data:`JUMP_HOLD` s; torque then ramps back in.
+        Each joint state's pose is remembered, refused or not: the pose after a real jump
+        (a device moved while the controller was off) is the reference of the next one.
+        """
+        x, y = ring
+        last, self._last_ring = self._last_ring, (stamp, ring)
+        if last is not None and stamp == stamp and stamp > last[0]:
+            step = math.hypot(x - last[1][0], y - last[1][1])
+            if step > MAX_SPEED * (stamp - last[0]) + JUMP_SLACK:
+                self._jump_until = stamp + JUMP_HOLD
+                self._jump_reason = (
+                    f"the ring's pose jumped {step * 1e3:.3g} mm in "
+                    f'{(stamp - last[0]) * 1e3:.3g} ms (at most {MAX_SPEED} m/s): joint '
+                    'states from another device, joints swapped or an encoder fault?')
+        if stamp < self._jump_until:
+            return f'{self._jump_reason} (refused until continuous for {JUMP_HOLD * 1e3:g} ms)'
+        m = WORKSPACE_MARGIN
+        if not (WORKSPACE_X[0] - m <= x <= WORKSPACE_X[1] + m
+                and WORKSPACE_Y[0] - m <= y <= WORKSPACE_Y[1] + m):
+            return (f'ring at ({x:.4g}, {y:.4g}) m, outside the workspace x {WORKSPACE_X}, '
+                    f'y {WORKSPACE_Y} m by more than {m} m')
+        return ''
+
     def _age_fault(self, inp: ControlInputs) -> tuple[ControlOutput | None, list[str]]:
         """
         The inputs' ages checked: a refusal (or None) and the stale inputs' names.
@@ -576,6 +623,9 @@ class Controller:
             ring, jac = fk_jacobian(self.geometry, inp.q[0], inp.q[1])
         except KinematicsError as exc:
             return self._zero(STATUS_INVALID, str(exc), nan2, nan2)
+        reason = self._pose_fault(ring, inp.stamp)
+        if reason:
+            return self._zero(STATUS_INVALID, reason, ring, inp.finger)
         if stale:
             return self._zero(STATUS_STALE, 'stale or missing: ' + ', '.join(stale), ring,
                               inp.finger)

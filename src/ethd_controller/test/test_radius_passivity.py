@@ -143,7 +143,7 @@ def test_fixed_source_does_not_run_the_estimate_and_a_switch_starts_it_afresh():
     assert np.all(cols['rf_used'] == 0.011)
     from ethd_controller.controller import ControlInputs, Controller
     ctl = Controller(ControllerParams(finger_radius_source='fixed'))
-    inp = ControlInputs((1.2, 1.9), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), math.inf, (0.0, 0.0),
+    inp = ControlInputs((1.9, 1.2), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), math.inf, (0.0, 0.0),
                         math.inf, (0.0, 0.0), finger_rel=(0.0, 0.0), finger_radius=0.008,
                         finger_sensors=16, finger_residual=1e-5)
     ring = ctl.step(inp).ring
