@@ -25,6 +25,7 @@ from :mod:`ethd_virtual_env.scene`.
 
 from __future__ import annotations
 
+from functools import cache
 import math
 
 from builtin_interfaces.msg import Time
@@ -41,6 +42,8 @@ Z_RING = 0.003     # m
 Z_FINGER = 0.005   # m
 Z_FORCES = 0.007   # m
 Z_LABELS = 0.010   # m
+#: segments of the ring's and the finger's outlines
+CIRCLE_SEGMENTS = 32
 ARROW_DECADE = 0.01  # m of arrow per decade of force
 FORCE_REF = 0.01     # N, force at which the arrow is log10(2) decades long
 LABEL_HEIGHT = 0.004  # m, text height of the force labels
@@ -66,12 +69,26 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+@cache
+def _outline(r: float, z: float) -> tuple[Point, ...]:
+    """The points of a circle of radius ``r`` round the marker's origin, at height ``z``."""
+    return tuple(Point(x=r * math.cos(a), y=r * math.sin(a), z=z)
+                 for a in (2 * math.pi * i / CIRCLE_SEGMENTS
+                           for i in range(CIRCLE_SEGMENTS + 1)))
+
+
 def _circle(ns: str, mid: int, stamp: Time, cx: float, cy: float, r: float, z: float,
             color: tuple) -> Marker:
+    """
+    A circle outline: the cached points of its radius, placed by the marker's pose.
+
+    The points are built once per radius (the radii are parameters): building and sending
+    a fresh list of points per marker was most of the virtual environment's CPU.
+    """
     m = _marker(ns, mid, Marker.LINE_STRIP, stamp, color)
     m.scale.x = 0.0008
-    m.points = [Point(x=cx + r * math.cos(a), y=cy + r * math.sin(a), z=z)
-                for a in (2 * math.pi * i / 48 for i in range(49))]
+    m.pose.position.x, m.pose.position.y = float(cx), float(cy)
+    m.points = list(_outline(float(r), float(z)))
     return m
 
 
