@@ -501,9 +501,15 @@ class Controller:
             # late, but within the schedule: gains scaled so that the margin covers the delay
             self._in_use = scheduled(self._in_use, max(r, 1.0))
             self._scheduling = True
-            verdict = GuardVerdict(1.0, verdict.delay, verdict.bound, '' if r <= 1.0 else (
+            # a resume ramp that runs goes on (the torque came back from zero): scheduled
+            # gains are no reason to put the whole force back at once
+            scale = verdict.scale if verdict.scale > 0.0 else g.scheduled_scale(inp.period)
+            why = [] if r <= 1.0 else [
                 f'gains scheduled for a loop delay of {g.schedule_delay * 1e3:.2f} ms (bound '
-                f'{g.bound * 1e3:.2f} ms): K / {r * r:.2f}, B / {r:.2f}'))
+                f'{g.bound * 1e3:.2f} ms): K / {r * r:.2f}, B / {r:.2f}']
+            if scale < 1.0:
+                why.append('torque ramping in')
+            verdict = GuardVerdict(scale, verdict.delay, verdict.bound, '; '.join(why))
         elif was_scheduled and 0.0 < verdict.scale < 1.0:  # recovered while scheduled: the
             g.skip_ramp()                                 # torque never went to zero
             verdict = verdict._replace(scale=1.0, reason='')

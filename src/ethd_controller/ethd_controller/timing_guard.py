@@ -178,6 +178,21 @@ class TimingGuard:
         """
         return max(self._fast, self.delay)
 
+    def scheduled_scale(self, period: float) -> float:
+        """
+        The torque's scale this tick while the gains are scheduled through a trip.
+
+        The trip's verdict holds the resume ramp still (zero torque); with the gains scheduled
+        the torque runs, so a ramp that was running goes on from where it stood.
+
+        :param period: s since the previous tick (NaN or <= 0: the nominal period).
+        :return: the ramp's scale, advanced by ``period``; 1 when no ramp runs.
+        """
+        if self._ramp_t >= self.ramp:
+            return 1.0
+        self._ramp_t += period if period == period and period > 0.0 else self.nominal
+        return min(self._ramp_t / self.ramp, 1.0)
+
     def skip_ramp(self) -> None:
         """No ramp-in after this recovery (the torque never went to zero: gains were scheduled)."""
         self._ramp_t = self.ramp

@@ -82,3 +82,35 @@ def test_the_jump_bound_follows_the_time_between_samples():
     assert c.step(at(x + step, y, 0.02)).status == STATUS_OK
     out = c.step(at(x + step + 2 * MAX_SPEED * DT, y, 0.021))
     assert out.status == STATUS_INVALID and 'jumped' in out.reason
+
+
+def test_control_resumed_with_scheduled_gains_still_ramps_in():
+    """The gains scheduled on a late loop do not put the whole torque back at once."""
+    c = Controller()
+    x, y = WORKSPACE_CENTRE
+    late = 12  # ticks: the drive applies the command of 12 ms ago
+    sent = []
+    t = 0.0
+    for k in range(400):
+        t += DT
+        applied = sent[-late] if len(sent) >= late else (math.nan, math.nan)
+        # the finger moving about in the ring: every command differs (the report tells which)
+        out = c.step(at(x, y, t, 0.004 + 0.001 * math.sin(k / 7))._replace(applied=applied,
+                                                                          period=DT))
+        sent.append(out.torque)
+    assert out.status == STATUS_OK and 'gains scheduled' in out.reason
+    steady = abs(out.torque[0])
+    for _ in range(50):  # the finger estimate stops coming: zero torque
+        t += DT
+        out = c.step(at(x, y, t)._replace(finger_age=math.inf, period=DT))
+        sent.append(out.torque)
+    assert out.torque == (0.0, 0.0)
+    outs = []
+    for _ in range(5):  # back: the first ticks of the resume ramp (torque_ramp 0.1 s)
+        t += DT
+        outs.append(c.step(at(x, y, t, 0.004 + 0.001 * math.sin(k / 7))._replace(
+            applied=sent[-late], period=DT)))
+        sent.append(outs[-1].torque)
+    assert all(o.status == STATUS_OK and 'ramping in' in o.reason for o in outs)
+    assert any('gains scheduled' in o.reason for o in outs)
+    assert max(abs(o.torque[0]) for o in outs) < 0.2 * steady
