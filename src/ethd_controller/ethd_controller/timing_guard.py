@@ -151,6 +151,7 @@ class TimingGuard:
         self._tripped = False
         self._good_for = 0.0   # s below the hysteresis level while tripped
         self._ramp_t = ramp    # s into the ramp (>= ramp: full torque)
+        self._resuming = False  # the ramp running is a resume's (the torque was zero)
 
     def configure(self, bound: float, window: float, recover: float, ramp: float) -> None:
         """New limits (a parameter change); the averages and the state are kept."""
@@ -166,6 +167,7 @@ class TimingGuard:
         if verdict.scale <= 0.0 or self.ramp <= 0.0:
             return verdict
         self._ramp_t = min(self._period, self.ramp)  # this tick is the ramp's first step
+        self._resuming = True
         return GuardVerdict(self._ramp_t / self.ramp, verdict.delay, verdict.bound,
                             f'torque ramping in after {why}')
 
@@ -194,8 +196,13 @@ class TimingGuard:
         return min(self._ramp_t / self.ramp, 1.0)
 
     def skip_ramp(self) -> None:
-        """No ramp-in after this recovery (the torque never went to zero: gains were scheduled)."""
-        self._ramp_t = self.ramp
+        """
+        No ramp-in after this recovery (the torque never went to zero: gains were scheduled).
+
+        A resume's ramp (:meth:`restart_ramp`: the torque was zero) runs on.
+        """
+        if not self._resuming:
+            self._ramp_t = self.ramp
 
     @property
     def tripped(self) -> bool:
@@ -245,6 +252,7 @@ class TimingGuard:
             self._good_for = self._good_for + period if delay < HYSTERESIS * self.bound else 0.0
             if self._good_for >= self.recover:
                 self._tripped, self._ramp_t = False, 0.0
+                self._resuming = False
         if self._tripped:
             return GuardVerdict(0.0, delay, self.bound,
                                 f'loop timing: effective delay {delay * 1e3:.2f} ms over the '

@@ -230,3 +230,14 @@ def test_hold_then_resume_ramps_in_too():
     for _ in range(20):
         assert ctl.hold(2, 'two publishers').torque == (0.0, 0.0)
     assert abs(ctl.step(_fresh(T, 0.0005)).torque[0]) < 0.02 * abs(full[0])
+
+
+def test_a_resume_ramp_is_not_skipped_when_the_gains_stop_being_scheduled():
+    g = TimingGuard(0.009, T, ramp=0.1)
+    v = g.restart_ramp(g.update(T, 0.0), 'zero torque (stale input)')
+    assert v.scale == pytest.approx(0.01)
+    g.skip_ramp()  # the schedule ended: a recovery's ramp would be skipped, a resume's is not
+    scales = [g.update(T, 0.0).scale for _ in range(5)]
+    assert scales == pytest.approx([0.02, 0.03, 0.04, 0.05, 0.06])
+    # scheduled through a trip, the resume's ramp goes on from where it stood
+    assert g.scheduled_scale(T) == pytest.approx(0.07)
