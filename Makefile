@@ -69,9 +69,12 @@ sweeps: setup
 	python -m ethd_tools.cli sweep --named zwidth --out $(OUT)/zwidth && \
 	python -m ethd_tools.cli sweep --named delay_margin --out $(OUT)/delay_margin
 
-# the fault soak (real time, 10 minutes; an idle machine): OUT/soak_faults/soak_faults.{md,json,png}
+# the fault soak (real time, 10 minutes; an idle machine): OUT/soak_faults/soak_faults.{md,json,png};
+# DEPLOYMENT=composed or separate soaks that graph instead of the estimator apart
+DEPLOYMENT ?= estimator-apart
 soak-faults: setup
-	@$(ENV) python -m ethd_tools.cli soak --faults --minutes 10 --out $(OUT)/soak_faults
+	@$(ENV) python -m ethd_tools.cli soak --faults --minutes 10 --deployment $(DEPLOYMENT) \
+	  --out $(OUT)/soak_faults
 
 # regenerate the sample bags in bags/ from lockstep graph runs
 bags: setup
