@@ -42,6 +42,7 @@ nav:
       - Install (pip-only): getting-started/install.md
       - On a ROS 2 Jazzy install: getting-started/ros-install.md
       - First run: getting-started/first-run.md
+      - A real device (CANopen, ros2_control): real-device.md
   - Tutorials:
       - tutorials/index.md
       - Reproduce Figs 9-12: tutorials/reproduce-paper.md

@@ -576,6 +576,15 @@ def registries_page() -> str:
         c = backend_class(n)
         doc = (inspect.getdoc(c) or '').split('\n')[0]
         lines.append(f'| `{n}` | `{target}` | {_md(doc)} |')
+    from ethd_drive import backend as drive_backend
+    lines += ['', '## Drive backends (`ethd_drive.backend`)', '',
+              "The drive node's `backend` parameter ([a real device](../real-device.md)); each "
+              'adds its own parameters ([nodes](nodes.md)).', '', '| name | class | what it is |',
+              '|---|---|---|']
+    for n, target in drive_backend.BACKENDS.items():
+        c = drive_backend.backend_class(n)
+        doc = (inspect.getdoc(c) or '').split('\n')[0]
+        lines.append(f'| `{n}` | `{target}` | {_md(doc)} |')
     return '\n'.join(lines) + '\n'
 
 
@@ -595,8 +604,8 @@ def index_page() -> str:
         '- [Scenario keys](scenario.md): every key, default and range (`RANGES`), the bundled '
         'scenarios and sweeps.',
         '- [Profiles](profiles.md): the keys of each profile.',
-        '- [Registries](registries.md): the control laws, scene shapes and ring backends '
-        'registered.', ''])
+        '- [Registries](registries.md): the control laws, scene shapes, ring and drive '
+        'backends registered.', ''])
 
 
 def pages() -> dict[str, str]:

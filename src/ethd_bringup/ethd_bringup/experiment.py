@@ -48,19 +48,22 @@ def run_headless(name: str, out: Path, overrides: list[str], storage: str = 'mca
 
 def run_graph(name: str, out: Path, overrides: list[str], storage: str = 'mcap',
               timing: str = 'lockstep', namespace: str = '', timeout: float | None = None,
-              deployment: str = 'auto') -> tuple[dict[str, Any], Recording, float]:
+              deployment: str = 'auto', drive: str = 'topics',
+              device_file: str = '') -> tuple[dict[str, Any], Recording, float]:
     """
     Play one scenario through the node graph (``ethd up``), analyse its bag.
 
     :param namespace: the graph's namespace ('' or e.g. '/left').
     :param deployment: 'auto', 'separate' or 'composed' (:func:`ethd_bringup.graph_run.up`).
     :param timeout: s for the whole run (default: from the scenario's duration).
+    :param drive: 'topics' (the sim) or 'canopen' (the drive node, emulated drives on
+        ``device_file``).
 
     :return: metrics, the recording, wall time of the whole run (s).
     """
     t0 = time.perf_counter()
     d = up(name, out, timing, overrides, storage, timeout, namespace=namespace,
-           deployment=deployment)
+           deployment=deployment, drive=drive, device_file=device_file)
     wall = time.perf_counter() - t0
     rec = read_recording(d / 'bag')
     metrics = analyse_recording(rec, d, d.name)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ethd_bag.schema import CLOCK, MARKERS, TOPICS, normalise_namespace
-from ethd_bringup.nodes import COMPOSED, GRAPH, RECORDER, SIM, resolve_deployment
+from ethd_bringup.nodes import COMPOSED, DRIVE, EMULATOR, GRAPH, RECORDER, SIM, resolve_deployment
 from ethd_ros.node_main import PRIORITY_ENV
 
 #: SCHED_FIFO priority of the nodes in real time (``ethd up --realtime``).
@@ -111,7 +111,7 @@ def recorder_args(d: Path, timing: str, storage: str = 'mcap', namespace: str = 
 def graph_processes(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
                     namespace: str = '', deployment: str = 'separate',
                     recorder_nice: int | None = None, local_bus: bool = True,
-                    own: tuple[str, ...] = ()) -> list[GraphProcess]:
+                    own: tuple[str, ...] = (), drive: str = 'topics') -> list[GraphProcess]:
     """
     The processes of a graph run in ``d``: the recorder (optional), the nodes, the sim last.
 
@@ -121,6 +121,11 @@ def graph_processes(d: Path, timing: str, storage: str = 'mcap', record: bool = 
     SCHED_FIFO process on two cores starves the others' DDS threads. Separate: no priority
     is set; the sim and the controller ask for it themselves in real time
     (``loop_priority``), the three other nodes run at normal priority.
+
+    :param drive: ``topics``: the sim last; ``canopen``: in its place the drive node
+        (``ethd_drive drive``) and the emulated drives (``ethd_drive emulated_drives``), last.
+        Composed in real time, the drive node asks for SCHED_FIFO like the sim; the emulated
+        drives, the hardware's stand-in, run at normal priority.
     """
     deployment = resolve_deployment(deployment)
     ns = normalise_namespace(namespace)
@@ -141,5 +146,9 @@ def graph_processes(d: Path, timing: str, storage: str = 'mcap', record: bool = 
                   for pkg, exe in GRAPH if exe in own]
     else:
         procs += [GraphProcess(pkg, exe, (), ns, params) for pkg, exe in GRAPH]
-    procs.append(GraphProcess(*SIM, (), ns, params, True if fifo else None))
+    if drive == 'canopen':
+        procs.append(GraphProcess(*DRIVE, (), ns, params, True if fifo else None))
+        procs.append(GraphProcess(*EMULATOR, (), ns, params, False if fifo else None))
+    else:
+        procs.append(GraphProcess(*SIM, (), ns, params, True if fifo else None))
     return procs

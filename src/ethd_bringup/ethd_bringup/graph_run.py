@@ -32,6 +32,8 @@ from ethd_bringup.graph_plan import RECORDER_NICE as RECORDER_NICE
 from ethd_bringup.graph_plan import recorder_args as recorder_args
 from ethd_bringup.graph_plan import ros_args as ros_args
 from ethd_bringup.nodes import (
+    DRIVE_NODE,
+    EMULATOR_NODE,
     GRAPH,
     RECORDER,
     RECORDER_NODE,
@@ -53,9 +55,13 @@ class GraphError(EthdError):
 def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = None,
             param_overrides: dict[str, dict[str, Any]] | None = None,
             record: bool = True, namespace: str = '', deployment: str = 'separate',
-            own: tuple[str, ...] = ()) -> tuple[Any, Path]:
+            own: tuple[str, ...] = (), drive: str = 'topics',
+            device_file: str = '') -> tuple[Any, Path]:
     """
     Write ``DIR/<scenario>/{scenario.yaml, params.yaml}`` for a graph run.
+
+    :param drive: 'topics' (the sim) or 'canopen' (the drive node and the emulated drives,
+        :func:`drive_parameters`); ``device_file`` their device file ('' the bundled one).
 
     :param record: a recorder will run (the sim waits for its subscription too).
     :param namespace: the graph's namespace ('' or e.g. '/left').
@@ -75,6 +81,8 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     # and every node's inputs matched (and the recorder's): no message of step 0 is lost
     params['ethd_sim']['wait_for_nodes'] = ','.join(
         [pkg for pkg, _ in GRAPH] + ([RECORDER_NODE] if record else []))
+    if drive == 'canopen':
+        params.update(drive_parameters(params['ethd_sim'], device_file))
     for node, extra in (param_overrides or {}).items():
         params.setdefault(node, {}).update(extra)
     (d / 'params.yaml').write_text(yaml.safe_dump(
@@ -82,10 +90,34 @@ def prepare(name: str, out: Path, timing: str, overrides: list[str] | None = Non
     return scn, d
 
 
+def drive_parameters(sim: dict[str, Any], device_file: str = '') -> dict[str, dict[str, Any]]:
+    """
+    The drive node's and the emulated drives' parameters in place of the sim's ``sim``.
+
+    The drive node waits for the graph as the sim would; both use the device file
+    (``device_file``, '' the bundled emulated one, made absolute) and a bus port of this ROS
+    domain's own (:func:`bus_port`), so that two domains' emulated buses never mix.
+    """
+    import os
+    dev = str(Path(device_file).resolve()) if device_file else ''
+    port = bus_port(int(os.environ.get('ROS_DOMAIN_ID', '0') or 0))
+    return {DRIVE_NODE: {'backend': 'canopen', 'device_file': dev, 'bus_port': port,
+                         'wait_subscribers': sim['wait_subscribers'],
+                         'wait_for_nodes': sim['wait_for_nodes']},
+            EMULATOR_NODE: {'device_file': dev, 'bus_port': port, 'scenario': sim['scenario'],
+                            'exit_when_done': True}}
+
+
+def bus_port(domain: int) -> int:
+    """The emulated bus's UDP port of ROS domain ``domain`` (43113 + domain)."""
+    return 43113 + max(0, min(domain, 232))
+
+
 def prepare_up(name: str, out: Path, timing: str, overrides: list[str] | None = None,
                param_overrides: dict[str, dict[str, Any]] | None = None, namespace: str = '',
                deployment: str = 'auto', interactive: bool = False,
-               record: bool = True) -> tuple[Any, Path]:
+               record: bool = True, drive: str = 'topics',
+               device_file: str = '') -> tuple[Any, Path]:
     """
     :func:`prepare` for ``ethd up`` and its launch file: interactive, the sim's parameters too.
 
@@ -96,7 +128,7 @@ def prepare_up(name: str, out: Path, timing: str, overrides: list[str] | None = 
     if interactive:
         param_overrides = interactive_params(param_overrides)
     return prepare(name, out, timing, overrides, param_overrides, record, namespace,
-                   deployment)
+                   deployment, drive=drive, device_file=device_file)
 
 
 def normal_priority(env: dict[str, str]) -> dict[str, str]:
@@ -112,7 +144,8 @@ def normal_priority(env: dict[str, str]) -> dict[str, str]:
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
                 env: dict[str, str] | None = None, namespace: str = '',
                 deployment: str = 'separate', recorder_nice: int | None = None,
-                local_bus: bool = True, own: tuple[str, ...] = ()) -> list[NodeProcess]:
+                local_bus: bool = True, own: tuple[str, ...] = (),
+                drive: str = 'topics') -> list[NodeProcess]:
     """
     Start the recorder (optional), the four nodes and the sim, all at once.
 
@@ -141,7 +174,7 @@ def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True
     procs: list[NodeProcess] = []
     try:
         for p in graph_processes(d, timing, storage, record, namespace, deployment,
-                                 recorder_nice, local_bus, own):
+                                 recorder_nice, local_bus, own, drive):
             extra = p.env_additions(base)
             procs.append(start(p.pkg, p.exe, p.command_args(), logs,
                                {**base, **extra} if extra else env))
@@ -155,7 +188,7 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
        storage: str = 'mcap', timeout: float | None = None,
        param_overrides: dict[str, dict[str, Any]] | None = None,
        env: dict[str, str] | None = None, namespace: str = '', deployment: str = 'auto',
-       interactive: bool = False) -> Path:
+       interactive: bool = False, drive: str = 'topics', device_file: str = '') -> Path:
     """
     Run scenario ``name`` through the graph, recorded; return ``DIR/<scenario>``.
 
@@ -165,19 +198,23 @@ def up(name: str, out: Path, timing: str = 'lockstep', overrides: list[str] | No
         the run normally: the nodes are stopped, the bag closed, ``DIR/<scenario>`` returned.
     :param namespace: the graph's namespace ('' or e.g. '/left'): nodes, topics, recorder.
     :param deployment: 'auto' (composed below 6 cores), 'separate' or 'composed'.
+    :param drive: 'topics' (the sim) or 'canopen' (real time only: the drive node and the
+        emulated drives on ``device_file``, :func:`ethd_bringup.up_options.up_drive`).
     :raises GraphError: a node failed to start or exited badly, or the run timed out.
     :raises GraphBusy: another graph runs or starts in the namespace (nothing started or
         written).
     :raises GraphMixed: another source published on the graph's topics while it ran.
     """
     # the claim first, then the look: of two runs started together the later one refuses
+    from ethd_bringup.up_options import up_drive
+    drive = up_drive(drive, timing, interactive)
     with GraphClaim(namespace) as claim:
         check_graph_free(namespace, claim)
         scn, d = prepare_up(name, out, timing, overrides, param_overrides, namespace,
-                            deployment, interactive)
+                            deployment, interactive, drive=drive, device_file=device_file)
         budget = timeout if timeout is not None else math.inf if interactive else \
             60.0 + scn.duration * (40.0 if timing == 'lockstep' else 3.0)
-        procs = start_graph(d, timing, storage, True, env, namespace, deployment)
+        procs = start_graph(d, timing, storage, True, env, namespace, deployment, drive=drive)
         return _run(scn.name, d, procs, budget, interactive, claim)
 
 
@@ -253,7 +290,7 @@ def check_graph_free(namespace: str = '', claim: GraphClaim | None = None) -> No
     :raises GraphBusy: naming what runs, and what to do instead.
     """
     import os
-    names = [pkg for pkg, _ in GRAPH] + [SIM[0], RECORDER_NODE]
+    names = [pkg for pkg, _ in GRAPH] + [SIM[0], RECORDER_NODE, DRIVE_NODE, EMULATOR_NODE]
     found = graph_occupants(namespace, names, [t.name for t in TOPICS],
                             also=claim.older if claim is not None else None)
     if found:

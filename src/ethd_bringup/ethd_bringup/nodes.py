@@ -12,6 +12,13 @@ GRAPH = (('ethd_ring_driver', 'ring_driver'), ('ethd_estimator', 'estimator'),
          ('ethd_virtual_env', 'virtual_env'), ('ethd_controller', 'controller'))
 #: The sim, started last (it waits for the others before step 0).
 SIM = ('ethd_sim', 'sim')
+#: ``--drive canopen``: the drive node in the sim's place for the motors, and the emulated
+#: CiA 402 drives (with the device's physics) in its place for the world, started last.
+DRIVE = ('ethd_drive', 'drive')
+EMULATOR = ('ethd_drive', 'emulated_drives')
+DRIVE_NODE, EMULATOR_NODE = 'ethd_drive', 'ethd_drive_emulator'
+#: The paths to the motors: the sim's topics (default) or CiA 402 drives over CANopen.
+DRIVES = ('topics', 'canopen')
 #: The recorder (an ethd_tools executable, started by name).
 RECORDER = ('ethd_tools', 'record')
 RECORDER_NODE = 'ethd_recorder'

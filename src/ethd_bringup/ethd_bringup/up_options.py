@@ -15,6 +15,8 @@ from ethd_device.errors import ConfigError
 
 #: the graph's two timings: sim time step by step, or the wall clock
 TIMINGS = ('lockstep', 'realtime')
+#: the paths to the motors: the sim's topics, or CiA 402 drives over CANopen (emulated)
+DRIVES = ('topics', 'canopen')
 #: the scenario of an interactive run given none: the paper's wall, the finger from outside
 INTERACTIVE_SCENARIO = 'interactive'
 
@@ -30,6 +32,24 @@ def up_timing(timing: str | None, interactive: bool) -> str:
     if timing not in TIMINGS:
         raise ConfigError(f"timing must be one of {', '.join(TIMINGS)}, got '{timing}'")
     return timing
+
+
+def up_drive(drive: str | None, timing: str, interactive: bool = False) -> str:
+    """
+    The path to the motors: ``drive`` (default ``topics``); ``canopen`` runs in real time only.
+
+    :raises ConfigError: an unknown drive, or ``canopen`` in lockstep or interactive.
+    """
+    drive = drive or 'topics'
+    if drive not in DRIVES:
+        raise ConfigError(f"drive must be one of {', '.join(DRIVES)}, got '{drive}'")
+    if drive == 'canopen' and timing != 'realtime':
+        raise ConfigError('--drive canopen runs in real time (--realtime): the drives keep '
+                          'their own cycle, they cannot wait for a lockstep graph')
+    if drive == 'canopen' and interactive:
+        raise ConfigError('--drive canopen plays a scenario (the emulated drives carry its '
+                          'physics): --interactive is not supported with it')
+    return drive
 
 
 def up_scenario(scenario: str | None, interactive: bool, default: str | None = None) -> str:

@@ -35,3 +35,30 @@ def test_command_lines():
     assert '--ros-args' not in root[0].command_args()  # the recorder: no ROS argument
     assert root[0].arguments[:2] == ('--nice', '5')
     assert all(p.env_additions({}) == {} for p in root)  # separate: no SCHED_FIFO
+
+
+def test_drive_canopen_takes_the_sims_place():
+    procs = {p.exe: p for p in graph_processes(D, 'realtime', deployment='composed',
+                                               drive='canopen')}
+    assert list(procs) == ['record', 'composed', 'drive', 'emulated_drives']  # emulated last
+    assert (procs['drive'].pkg, procs['emulated_drives'].pkg) == ('ethd_drive', 'ethd_drive')
+    assert procs['drive'].env_additions({}) == {PRIORITY_ENV: '20'}  # the loop, as the sim
+    assert procs['emulated_drives'].env_additions({}) == {}  # the hardware's stand-in
+    sep = [p.exe for p in graph_processes(D, 'realtime', deployment='separate',
+                                          drive='canopen')]
+    assert sep[-2:] == ['drive', 'emulated_drives'] and 'sim' not in sep
+
+
+def test_up_drive_refuses_lockstep_and_interactive():
+    import pytest
+
+    from ethd_bringup.up_options import up_drive
+    from ethd_device.errors import ConfigError
+    assert up_drive(None, 'lockstep') == 'topics'
+    assert up_drive('canopen', 'realtime') == 'canopen'
+    with pytest.raises(ConfigError, match='runs in real time'):
+        up_drive('canopen', 'lockstep')
+    with pytest.raises(ConfigError, match='interactive'):
+        up_drive('canopen', 'realtime', interactive=True)
+    with pytest.raises(ConfigError, match='drive must be one of'):
+        up_drive('serial', 'realtime')

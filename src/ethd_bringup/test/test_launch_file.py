@@ -24,7 +24,7 @@ from ethd_ros.node_main import PRIORITY_ENV
 LAUNCH = Path(__file__).resolve().parents[1] / 'launch' / 'ethd_up.launch.py'
 OLD_NAME = Path(__file__).resolve().parents[2] / 'ethd_tools' / 'launch' / 'ethd_up.launch.py'
 ARGUMENTS = {'scenario', 'timing', 'interactive', 'profile', 'set', 'out', 'storage', 'record',
-             'namespace', 'deployment'}
+             'namespace', 'deployment', 'drive', 'device_file'}
 
 
 @pytest.fixture
@@ -49,6 +49,7 @@ def test_declares_ethd_ups_options(launch_file):
     assert {'default', 'paper'} <= set(declared['profile'].choices)
     assert {'lockstep', 'realtime'} <= set(declared['timing'].choices)
     assert {'auto', 'separate', 'composed'} == set(declared['deployment'].choices)
+    assert {'topics', 'canopen'} == set(declared['drive'].choices)
     assert all(d.description for d in declared.values())
 
 
@@ -142,3 +143,23 @@ def test_the_old_name_includes_it(monkeypatch):
     source = include.args[0]
     assert Path(source.args[0]).name == 'ethd_up.launch.py'
     assert 'ethd_bringup' in source.args[0]
+
+
+def test_drive_canopen_starts_the_drive_node_and_the_emulated_drives(launch_file, tmp_path):
+    out = tmp_path / 'runs'
+    nodes, rest = _launch(launch_file, timing='realtime', drive='canopen',
+                          deployment='composed', out=str(out))
+    exes = [(n.package, n.executable) for n in nodes]
+    assert exes == [('ethd_tools', 'record'), ('ethd_bringup', 'composed'),
+                    ('ethd_drive', 'drive'), ('ethd_drive', 'emulated_drives')]
+    params = yaml.safe_load((out / 'fig12_smooth' / 'params.yaml').read_text())
+    drive = params['ethd_drive']['ros__parameters']
+    emu = params['ethd_drive_emulator']['ros__parameters']
+    assert drive['backend'] == 'canopen' and drive['bus_port'] == emu['bus_port']
+    assert drive['wait_for_nodes'] == params['ethd_sim']['ros__parameters']['wait_for_nodes']
+    assert emu['scenario'].endswith('scenario.yaml') and emu['exit_when_done'] is True
+    # the run ends with the emulated drives
+    handler = next(a for a in rest if type(a).__name__ == 'RegisterEventHandler')
+    assert handler.args[0].target_action is nodes[-1]
+    with pytest.raises(Exception, match='runs in real time'):
+        _launch(launch_file, timing='lockstep', drive='canopen', out=str(tmp_path / 'x'))

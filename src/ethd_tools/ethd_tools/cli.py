@@ -6,6 +6,8 @@ The ``ethd`` command line (pip-only install stand-in for ``ros2 run`` / ``ros2 b
     ethd report --paper-profile DIR --default-profile DIR --out FILE
     ethd up SCENARIO [--lockstep|--realtime] --out DIR [--set key=value ...] [--namespace NS]
     ethd up [SCENARIO] --interactive --out DIR [--lockstep]
+    ethd up SCENARIO --realtime --drive canopen [--device-file FILE] --out DIR
+    ethd drive calibrate [--device-file FILE] [--pose Q1,Q2] [--write]
     ethd param get|set|list|describe|dump NODE [NAME [VALUE]]
     ethd teleop [--step M] [--push M] [--controller NODE] [--namespace NS]
     ethd analyze BAG... [--out DIR] [--rerun key=value ...]
@@ -104,6 +106,8 @@ def _cmd_up(args: argparse.Namespace) -> int:
                        args.interactive)
     if args.interactive:
         from ethd_bringup.graph_run import up
+        from ethd_bringup.up_options import up_drive
+        up_drive(args.drive, timing, True)
         print('interactive: the finger target follows ethd/operator_target and /clicked_point '
               '(run `ethd teleop` in another terminal); Ctrl-C stops', flush=True)
         d = up(up_scenario(args.scenario, True), Path(args.out), timing, args.set,
@@ -115,11 +119,31 @@ def _cmd_up(args: argparse.Namespace) -> int:
     if not args.scenario:
         print('ethd up: give a SCENARIO (or --interactive)', file=sys.stderr)
         return 2
+    from ethd_bringup.up_options import up_drive
+    drive = up_drive(args.drive, timing)
     metrics, rec, wall = run_graph(args.scenario, Path(args.out), args.set, args.storage,
-                                   timing, args.namespace, deployment=args.deployment)
+                                   timing, args.namespace, deployment=args.deployment,
+                                   drive=drive, device_file=args.device_file or '')
     _report_skipped(rec)
     from ethd_analysis.report import summary
     print(f"{summary(metrics, timing, wall)} -> {Path(args.out) / metrics['scenario']}")
+    return 0
+
+
+def _cmd_drive(args: argparse.Namespace) -> int:
+    from ethd_drive.calibrate import calibrate
+
+    from ethd_device.errors import ConfigError
+    pose = None
+    if args.pose:
+        try:
+            q1, q2 = (float(v) for v in args.pose.split(','))
+        except ValueError:
+            raise ConfigError(f'--pose {args.pose!r}: expected Q1,Q2 in rad') from None
+        pose = (q1, q2)
+    offsets, counts = calibrate(args.device_file, pose, args.write, args.port)
+    print(f'counts {counts[0]}, {counts[1]} -> offsets {offsets[0]:.6f}, {offsets[1]:.6f} rad'
+          + (' (written to the device file)' if args.write else ' (not written: add --write)'))
     return 0
 
 
@@ -399,7 +423,26 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument('--namespace', default='', metavar='NS',
                    help='run the graph in this ROS namespace (every process with -r __ns:=NS)')
     _deployment_arg(u)
+    u.add_argument('--drive', choices=('topics', 'canopen'), default='topics',
+                   help="the motors: the sim's topics (default) or CiA 402 drives over "
+                        'CANopen (real time; the emulated drives unless the device file names '
+                        'a real bus)')
+    u.add_argument('--device-file', metavar='FILE', default=None,
+                   help='with --drive canopen: the device file (default: the bundled '
+                        'emulated device)')
     u.set_defaults(func=_cmd_up)
+    dr = sub.add_parser('drive', help='the CiA 402 drives of a device file: calibrate')
+    dr.add_argument('action', choices=('calibrate',))
+    dr.add_argument('--device-file', metavar='FILE', default=None,
+                    help='the device file (default: the bundled emulated device)')
+    dr.add_argument('--pose', metavar='Q1,Q2', default=None,
+                    help="rad: the pose the device is held in (default: the file's "
+                         'calibration.pose)')
+    dr.add_argument('--write', action='store_true',
+                    help='write the offsets into the device file (FILE.bak kept)')
+    dr.add_argument('--port', type=int, default=0,
+                    help="udp_loopback's port (0: the device file's)")
+    dr.set_defaults(func=_cmd_drive)
     rp = sub.add_parser('report', help='the metrics table: paper / paper profile / default '
                         'profile, from two experiment directories')
     rp.add_argument('--paper-profile', required=True, metavar='DIR',
