@@ -124,8 +124,8 @@ def graph_processes(d: Path, timing: str, storage: str = 'mcap', record: bool = 
 
     :param drive: ``topics``: the sim last; ``canopen``: in its place the drive node
         (``ethd_drive drive``) and the emulated drives (``ethd_drive emulated_drives``), last.
-        Composed in real time, the drive node asks for SCHED_FIFO like the sim; the emulated
-        drives, the hardware's stand-in, run at normal priority.
+        Composed in real time, both ask for SCHED_FIFO like the sim (the emulated drives stand
+        in for hardware, which a loaded host cannot slow down).
     """
     deployment = resolve_deployment(deployment)
     ns = normalise_namespace(namespace)
@@ -148,7 +148,7 @@ def graph_processes(d: Path, timing: str, storage: str = 'mcap', record: bool = 
         procs += [GraphProcess(pkg, exe, (), ns, params) for pkg, exe in GRAPH]
     if drive == 'canopen':
         procs.append(GraphProcess(*DRIVE, (), ns, params, True if fifo else None))
-        procs.append(GraphProcess(*EMULATOR, (), ns, params, False if fifo else None))
+        procs.append(GraphProcess(*EMULATOR, (), ns, params, True if fifo else None))
     else:
         procs.append(GraphProcess(*SIM, (), ns, params, True if fifo else None))
     return procs

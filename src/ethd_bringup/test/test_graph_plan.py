@@ -43,7 +43,7 @@ def test_drive_canopen_takes_the_sims_place():
     assert list(procs) == ['record', 'composed', 'drive', 'emulated_drives']  # emulated last
     assert (procs['drive'].pkg, procs['emulated_drives'].pkg) == ('ethd_drive', 'ethd_drive')
     assert procs['drive'].env_additions({}) == {PRIORITY_ENV: '20'}  # the loop, as the sim
-    assert procs['emulated_drives'].env_additions({}) == {}  # the hardware's stand-in
+    assert procs['emulated_drives'].env_additions({}) == {PRIORITY_ENV: '20'}
     sep = [p.exe for p in graph_processes(D, 'realtime', deployment='separate',
                                           drive='canopen')]
     assert sep[-2:] == ['drive', 'emulated_drives'] and 'sim' not in sep

@@ -11,8 +11,8 @@ bus:
 sync_period: 0.001        # s: SYNC at 1 kHz, the drives' cycle and the graph's clock
 torque_timeout: 0.02      # s: a torque command older than this -> quick stop, then disabled
 heartbeat:
-  producer: 0.01          # s, the master's heartbeat (the drives consume it)
-  consumer: 0.05          # s, a drive's heartbeat missing this long -> fault
+  producer: 0.02          # s, the master's and the drives' heartbeat period
+  consumer: 0.1           # s, a heartbeat missing this long -> quick stop, then disabled
 master_node_id: 127
 joints:
   joint1:

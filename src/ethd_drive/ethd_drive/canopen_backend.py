@@ -56,7 +56,7 @@ class CanopenBackend:
             n = link.joint.name
             out[f'{n}_state'] = link.state
             out[f'{n}_error_code'] = f'0x{link.error_code:04X}'
-            out[f'{n}_fault'] = link.fault or 'none'
+            out[f'{n}_fault'] = link.fault or link.comm_fault or 'none'
         for what, s in m.reaction.items():
             out[f'reaction_{what.replace(" ", "_")}_ms'] = f'{s * 1e3:.2f}'
         return out

@@ -27,7 +27,10 @@ heartbeat (missing longer than ``heartbeat.consumer``: a fault) and the EMCYs (a
 drive's error code). On a fault or a stop: quick stop (controlword 0x0002, target torque 0) at
 the next SYNC, then disable voltage (0x0000): SWITCH ON DISABLED. After a stale command the
 drives re-enable by themselves once commands are fresh again (shutdown, switch on, enable
-operation, one per cycle); a fault stays until the node restarts.
+operation, one per cycle); so they do after a communication fault (a heartbeat lost, or an
+EMCY of the communication classes, :data:`COMMUNICATION_CODES`: a lost SYNC, a lost heartbeat
+at the drive) once the drive's heartbeat has been back for :data:`RECOVER`; any other EMCY
+stays until the node restarts.
 """
 
 from __future__ import annotations
@@ -47,7 +50,7 @@ from ethd_device.errors import ConfigError, EthdError
 from ethd_drive import cia402 as c
 from ethd_drive.backend import Sample
 from ethd_drive.device_file import DeviceFile, JointDrive
-from ethd_drive.loopback_bus import open_bus
+from ethd_drive.loopback_bus import FastNetwork, open_bus
 from ethd_drive.object_dictionary import load_dictionary
 from ethd_drive.torque_gate import Decision
 
@@ -59,8 +62,11 @@ _RPDO1 = struct.Struct('<Hh')   # controlword, target torque
 #: the emulated bus's stamp of each SYNC (the TIME object's COB-ID), ns
 STAMP_COB_ID = 0x100
 _STAMP = struct.Struct('<q')
-#: s, the master's wait for a TPDO of its SYNC (of the period)
-TPDO_WAIT = 0.9
+#: EMCY codes of the communication faults, which the drives recover from (CiA 301: 0x81xx
+#: communication, 0x8700 SYNC controller)
+COMMUNICATION_CODES = range(0x8100, 0x81FF + 1), range(0x8700, 0x87FF + 1)
+#: s the drive's heartbeat must have been back before a communication fault clears
+RECOVER = 0.25
 
 
 class DriveError(EthdError):
@@ -81,6 +87,8 @@ class DriveLink:
     heartbeat: float = math.nan  # monotonic s of the last heartbeat
     nmt: int = 0
     fault: str = ''             # why the drive is stopped for good ('' none)
+    comm_fault: str = ''        # a communication fault: cleared once the heartbeat is back
+    comm_since: float = math.nan  # monotonic s of the communication fault
     error_code: int = 0
     emcy_at: float = math.nan   # monotonic s of the first EMCY (reaction time)
     controlword: int = c.CW_ENABLE_OPERATION
@@ -114,6 +122,9 @@ class CanopenMaster:
         self.stopped_reason = ''     # why the drives are stopped now ('' running)
         self.reaction: dict[str, float] = {}  # fault -> s from its detection to the stop sent
         self.send_stamps = device.interface == 'udp_loopback'
+        self._cycle: tuple[int, float, tuple[float, float]] | None = None  # the SYNC out
+        self._q = (math.nan, math.nan)
+        self._publish: Callable[[Sample], None] = lambda sample: None
 
     # --- configuration ------------------------------------------------------------------------
     def connect(self, timeout: float = 10.0) -> None:
@@ -123,7 +134,7 @@ class CanopenMaster:
             bus = open_bus(d.interface, d.channel, self.port, d.bitrate)
         except Exception as exc:  # noqa: BLE001 - python-can raises its own and OSError
             raise DriveError(f'bus {d.interface} {d.channel}: {exc}') from None
-        self.network = canopen.Network(bus)
+        self.network = FastNetwork(bus)
         self.network.connect()
         for j in d.joints:
             node = self.network.add_node(j.node_id, load_dictionary(j.eds, j.node_id))
@@ -146,6 +157,15 @@ class CanopenMaster:
             link.node.nmt.state = 'OPERATIONAL'
 
     def _wait_sdo(self, link: DriveLink, end: float) -> None:
+        sdo_log = logging.getLogger('canopen.sdo.client')
+        quiet = sdo_log.level
+        sdo_log.setLevel(logging.CRITICAL)  # each unanswered try logs a timeout: expected here
+        try:
+            self._ask(link, end)
+        finally:
+            sdo_log.setLevel(quiet)
+
+    def _ask(self, link: DriveLink, end: float) -> None:
         while True:
             try:
                 link.node.sdo.RESPONSE_TIMEOUT = 0.3
@@ -198,6 +218,9 @@ class CanopenMaster:
                     for index in layout.get(n, ()):
                         pdo.add_variable(index)
                 maps.save()
+                for pdo in maps.map.values():  # the cycle decodes the TPDOs itself
+                    if pdo.enabled and pdo.cob_id in self.network.subscribers:
+                        self.network.unsubscribe(pdo.cob_id, pdo.on_message)
         except (canopen.SdoCommunicationError, canopen.SdoAbortedError) as exc:
             raise DriveError(f'drive {j.name}: PDO mapping refused: {exc}') from None
 
@@ -210,8 +233,27 @@ class CanopenMaster:
                 elif which == 1 and len(data) >= _TPDO2.size:
                     link.velocity, link.torque_actual = _TPDO2.unpack_from(data)
                 link.got |= 1 << which
-                self._cond.notify_all()
+                cycle = self._cycle
+                if cycle is None or not all(lk.got == 3 for lk in self.links):
+                    return
+                self._cycle = None
+                snap = [(lk.status, lk.position, lk.velocity) for lk in self.links]
+            self._complete(cycle, snap)
         return on
+
+    def _complete(self, cycle: tuple[int, float, tuple[float, float]],
+                  snap: list[tuple[int, int, int]]) -> None:
+        """Both drives' TPDOs of a SYNC came: publish its sample (the bus's thread)."""
+        stamp, t0, applied = cycle
+        self.rtt.append(time.monotonic() - t0)
+        if len(self.rtt) > 5000:
+            del self.rtt[:1000]
+        pos = tuple(lk.joint.angle(p) for lk, (_, p, _) in zip(self.links, snap))
+        vel = tuple(lk.joint.velocity(v) for lk, (_, _, v) in zip(self.links, snap))
+        self._q = pos
+        enabled = all(c.state_of(st) == c.OPERATION_ENABLED for st, _, _ in snap)
+        nan2 = (math.nan, math.nan)
+        self._publish(Sample(stamp, pos if enabled else nan2, vel if enabled else nan2, applied))
 
     def _heartbeat(self, link: DriveLink) -> Callable[[int], None]:
         def on(state: int) -> None:
@@ -224,10 +266,17 @@ class CanopenMaster:
             if err.code & 0xFF00 == 0:
                 return  # error reset
             link.error_code = err.code
-            if not link.fault:
+            text = (f'EMCY 0x{err.code:04X} ({c.error_text(err.code)}), error register '
+                    f'0x{err.register:02X}')
+            if any(err.code in r for r in COMMUNICATION_CODES):
+                if not link.comm_fault:
+                    link.emcy_at = time.monotonic()
+                link.comm_fault, link.comm_since = text, time.monotonic()
+                self.report(f'drive {link.joint.name} (node {link.joint.node_id}): {text}: '
+                            'quick stop, then disabled until its heartbeat is back')
+            elif not link.fault:
                 link.emcy_at = time.monotonic()
-                link.fault = (f'EMCY 0x{err.code:04X} ({c.error_text(err.code)}), error '
-                              f'register 0x{err.register:02X}')
+                link.fault = text
                 self.report(f'drive {link.joint.name} (node {link.joint.node_id}): '
                             f'{link.fault}: quick stop, then disabled')
         return on
@@ -270,10 +319,15 @@ class CanopenMaster:
 
     def run(self, decide: Callable[[tuple[float, float]], Decision],
             publish: Callable[[Sample], None]) -> None:
-        """The SYNC cycle until :meth:`close` (see the module's text)."""
+        """
+        The SYNC cycle until :meth:`close` (see the module's text).
+
+        This thread sends; the bus's thread publishes a cycle's sample as soon as both drives'
+        TPDOs of its SYNC are in (no hand-over between threads on the way back).
+        """
         period = self.device.sync_period
+        self._publish = publish
         applied = (0.0, 0.0)   # the set-points the drives latched at the last SYNC
-        q = (math.nan, math.nan)
         deadline = time.monotonic()
         while not self._stop.is_set():
             deadline += period
@@ -284,54 +338,50 @@ class CanopenMaster:
                 lost = int(-delay / period)
                 self.overruns += lost
                 deadline += lost * period
-            dec = decide(q)
-            sent = self._send(dec, time.monotonic())
             with self._cond:
+                if self._cycle is not None:
+                    self.missed += 1  # the last SYNC's TPDOs did not all come in a period
+                self._cycle = None
                 for link in self.links:
                     link.got = 0
+            dec = decide(self._q)
+            sent = self._send(dec, time.monotonic())
             stamp = time.time_ns()
-            t0 = time.monotonic()
+            with self._cond:
+                self._cycle = (stamp, time.monotonic(), applied)
             if self.send_stamps:
                 self.network.send_message(STAMP_COB_ID, _STAMP.pack(stamp))
             self.network.send_message(0x80, b'')
-            with self._cond:
-                complete = self._cond.wait_for(
-                    lambda: all(lk.got == 3 for lk in self.links), TPDO_WAIT * period)
-                snap = [(lk.status, lk.position, lk.velocity) for lk in self.links]
             self.cycles += 1
-            if not complete:
-                self.missed += 1
-                applied = sent
-                continue
-            self.rtt.append(time.monotonic() - t0)
-            if len(self.rtt) > 5000:
-                del self.rtt[:1000]
-            pos = tuple(lk.joint.angle(p) for lk, (_, p, _) in zip(self.links, snap))
-            vel = tuple(lk.joint.velocity(v) for lk, (_, _, v) in zip(self.links, snap))
-            q = pos
-            enabled = all(c.state_of(s) == c.OPERATION_ENABLED for s, _, _ in snap)
-            nan2 = (math.nan, math.nan)
-            publish(Sample(stamp, pos if enabled else nan2, vel if enabled else nan2, applied))
             applied = sent
 
     def _send(self, dec: Decision, now: float) -> tuple[float, float]:
         """This cycle's RPDOs; the set-points the drives will latch at the SYNC (N.m)."""
         why = ''
         for link in self.links:
-            if math.isfinite(link.heartbeat) and \
-                    now - link.heartbeat > self.device.heartbeat_consumer and not link.fault:
-                link.emcy_at = now
-                link.fault = (f'heartbeat lost: none for {(now - link.heartbeat) * 1e3:.0f} ms '
-                              f'(consumer time {self.device.heartbeat_consumer * 1e3:.0f} ms)')
-                self.report(f'drive {link.joint.name} (node {link.joint.node_id}): '
-                            f'{link.fault}: quick stop, then disabled')
-            why = why or (f'{link.joint.name}: {link.fault}' if link.fault else '')
+            silent = now - link.heartbeat
+            if math.isfinite(link.heartbeat) and silent > self.device.heartbeat_consumer:
+                if not link.comm_fault.startswith('heartbeat'):
+                    link.emcy_at = now
+                    link.comm_fault = (f'heartbeat lost: none for {silent * 1e3:.0f} ms '
+                                       '(consumer time '
+                                       f'{self.device.heartbeat_consumer * 1e3:.0f} ms)')
+                    self.report(f'drive {link.joint.name} (node {link.joint.node_id}): '
+                                f'{link.comm_fault}: quick stop, then disabled')
+                link.comm_since = now
+            elif link.comm_fault and now - link.comm_since > RECOVER:
+                self.report(f'drive {link.joint.name}: its heartbeat is back: '
+                            f'{link.comm_fault} cleared, re-enabling')
+                link.comm_fault = ''
+            fault = link.fault or link.comm_fault
+            why = why or (f'{link.joint.name}: {fault}' if fault else '')
         why = why or (dec.reason if dec.stop else '')
         if why and not self.stopped_reason:
             self.report(f'stopping the drives: {why}')
             for link in self.links:
-                if math.isfinite(link.emcy_at):
-                    self.reaction[link.fault.split(' ')[0].lower()] = now - link.emcy_at
+                fault = link.fault or link.comm_fault
+                if math.isfinite(link.emcy_at) and fault:
+                    self.reaction[fault.split(' ')[0].lower()] = now - link.emcy_at
         self.stopped_reason = why
         out = []
         for link, tau in zip(self.links, dec.torque):

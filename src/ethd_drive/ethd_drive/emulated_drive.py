@@ -16,7 +16,8 @@ Each :class:`EmulatedDrive` is one node on the bus with the drive object diction
   once per SYNC with :meth:`EmulatedDrive.joint_torque`);
 - monitoring: the master's heartbeat (0x1016) and the SYNC (missing longer than the watchdog:
   the device file's ``torque_timeout``) -> quick stop, then SWITCH ON DISABLED, EMCY 0x8130 /
-  0x8700; a fault on demand (:meth:`EmulatedDrive.inject`): an EMCY with its error code (FAULT,
+  0x8700 (how long it waited in the EMCY's manufacturer-specific bytes, microseconds); a fault
+  on demand (:meth:`EmulatedDrive.inject`): an EMCY with its error code (FAULT,
   zero torque), its own heartbeat stopped, or a following error (EMCY 0x8611).
 
 Quick stop in torque mode is emulated as the torque going to zero at once and the drive moving
@@ -87,6 +88,8 @@ class EmulatedDrive:
         self._last_master_hb = None
         self._last_sync = None
         self.heartbeat_silenced = False
+        self._max_torque = 1000          # 0x6072 (thousandths), as written by SDO
+        self._consumer: float | None = None  # s, 0x1016:1 for the master, as written
         self.node.add_write_callback(self._on_write)
         self.node.add_read_callback(self._on_read)
         network.subscribe(0x700 + master_id, self._on_master_heartbeat)
@@ -106,7 +109,14 @@ class EmulatedDrive:
                     c.CONTROLWORD: self.controlword}.get(index)
 
     def _on_write(self, index: int, subindex: int, od: object, data: bytes) -> None:
-        if index == c.CONTROLWORD:
+        if index == c.MAX_TORQUE:
+            self._max_torque = struct.unpack('<H', bytes(data))[0]
+        elif index == c.CONSUMER_HEARTBEAT and subindex == 1:
+            raw = struct.unpack('<I', bytes(data))[0]
+            ms = raw & 0xFFFF
+            self._consumer = ms / 1000.0 if ms and (raw >> 16) & 0x7F == self.master_id \
+                else None
+        elif index == c.CONTROLWORD:
             self._controlword(struct.unpack('<H', bytes(data))[0])
         elif index == c.MODES_OF_OPERATION:
             self.mode = struct.unpack('<b', bytes(data))[0]
@@ -135,13 +145,6 @@ class EmulatedDrive:
     def _on_master_heartbeat(self, can_id: int, data: bytes, timestamp: float) -> None:
         self._last_master_hb = time.monotonic()
 
-    def _consumer_time(self) -> float | None:
-        try:
-            raw = struct.unpack('<I', self.node.get_data(c.CONSUMER_HEARTBEAT, 1))[0]
-        except Exception:  # noqa: BLE001 - not configured
-            return None
-        ms = raw & 0xFFFF
-        return ms / 1000.0 if ms and (raw >> 16) & 0x7F == self.master_id else None
 
     # --- PDOs ---------------------------------------------------------------------------------
     def _mapping(self, base: int, n: int) -> list[tuple[int, int, str]]:
@@ -208,7 +211,7 @@ class EmulatedDrive:
         with self.lock:
             if self.state == c.QUICK_STOP_ACTIVE:
                 self.state = c.SWITCH_ON_DISABLED  # option code 2, a zero-length ramp
-            limit = struct.unpack('<H', self.node.get_data(c.MAX_TORQUE, 0))[0]
+            limit = self._max_torque
             self.applied = max(-limit, min(limit, self.target)) \
                 if self.state == c.OPERATION_ENABLED else 0
         for cob, mapping in self._tpdo:
@@ -221,25 +224,33 @@ class EmulatedDrive:
         if self._last_sync is None or now - self._last_sync <= self.sync_watchdog:
             return False
         with self.lock:
-            if self.state in (c.OPERATION_ENABLED, c.QUICK_STOP_ACTIVE):
-                self._stop(0x8700, f'no SYNC for {(now - self._last_sync) * 1e3:.1f} ms')
+            if self.state == c.QUICK_STOP_ACTIVE:
+                self.state = c.SWITCH_ON_DISABLED  # the zero-length ramp is over
+            elif self.state == c.OPERATION_ENABLED:
+                self._stop(0x8700, f'no SYNC for {(now - self._last_sync) * 1e3:.1f} ms',
+                           now - self._last_sync)
         return True
 
     def _check_master(self, now: float) -> None:
-        limit = self._consumer_time()
+        limit = self._consumer
         if limit is None or self._last_master_hb is None:
             return
         if now - self._last_master_hb > limit and self.state == c.OPERATION_ENABLED:
             self._stop(0x8130, f"the master's heartbeat missing for "
                        f'{(now - self._last_master_hb) * 1e3:.1f} ms (consumer time '
-                       f'{limit * 1e3:.0f} ms)')
+                       f'{limit * 1e3:.0f} ms)', now - self._last_master_hb)
 
-    def _stop(self, code: int, why: str) -> None:
-        """Quick stop (torque zero at once), then SWITCH ON DISABLED; EMCY ``code``."""
+    def _stop(self, code: int, why: str, silence: float = 0.0) -> None:
+        """
+        Quick stop (torque zero at once), then SWITCH ON DISABLED; EMCY ``code``.
+
+        :param silence: s the drive waited (the SYNC or the heartbeat missing): in the EMCY's
+            manufacturer-specific bytes, as UNSIGNED32 microseconds.
+        """
         self.state = c.QUICK_STOP_ACTIVE
         self.target = self.applied = 0
         self.error_code = code
-        self.node.emcy.send(code, 0x11)
+        self.node.emcy.send(code, 0x11, struct.pack('<I', int(silence * 1e6)) + b'\0')
         self.report(f'drive {self.joint.node_id}: quick stop: {why} (EMCY 0x{code:04X})')
 
     def joint_torque(self) -> float:

@@ -25,7 +25,6 @@ Faults on demand, at run time: ``ethd param set /ethd_drive_emulator fault 'emcy
 from __future__ import annotations
 
 import math
-import queue
 import struct
 import threading
 import time
@@ -40,9 +39,9 @@ from ethd_device.joints import JOINT_NAMES
 from ethd_drive.canopen_master import STAMP_COB_ID
 from ethd_drive.device_file import load_device_file
 from ethd_drive.emulated_drive import EmulatedDrive
-from ethd_drive.loopback_bus import open_bus
+from ethd_drive.loopback_bus import FastNetwork, open_bus
 from ethd_msgs.msg import FingerTruth
-from ethd_ros.node_main import run_node
+from ethd_ros.node_main import LOOP_PRIORITY, run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.wire import M, WirePublisher, header, point, vec
 from ethd_sim.physics import Physics
@@ -94,8 +93,9 @@ class EmulatorNode(Node):
         super().__init__('ethd_drive_emulator')
         self.params = p = NodeParams(self, PARAMS, validate=lambda v: parse_fault(v['fault']),
                                      apply=self._apply)
-        # the hardware's stand-in: normal priority unless ETHD_RT_PRIORITY says otherwise
-        self.loop_priority = 0
+        # the hardware's stand-in: a loaded host must not slow it down (SCHED_FIFO, as the
+        # sim's loop, unless ETHD_RT_PRIORITY says otherwise)
+        self.loop_priority = LOOP_PRIORITY
         self.device = load_device_file(p['device_file'] or None)
         self.scn = load_scenario(p['scenario'])
         self.dt = self.scn.physics.dt
@@ -111,7 +111,8 @@ class EmulatorNode(Node):
         self.pub_truth = WirePublisher(self, FingerTruth, 'ethd/finger_truth', False)
         self.drives: list[EmulatedDrive] = []
         self.network: canopen.Network | None = None
-        self._syncs: queue.Queue[int | None] = queue.Queue()
+        self._step_lock = threading.Lock()
+        self._last_sync = -math.inf  # monotonic s
         self._stamp: int | None = None  # ns: the master's stamp of the coming SYNC
         self._done = threading.Event()
         self._loop: threading.Thread | None = None
@@ -131,7 +132,7 @@ class EmulatorNode(Node):
         self._open_timer.cancel()
         d = self.device
         port = self.params['bus_port'] or d.port
-        self.network = canopen.Network(open_bus(d.interface, d.channel, port, d.bitrate))
+        self.network = FastNetwork(open_bus(d.interface, d.channel, port, d.bitrate))
         self.network.connect()
         zero = d.emulated_zero()
         log = self.get_logger().warning
@@ -140,8 +141,8 @@ class EmulatorNode(Node):
                                              d.torque_timeout, log))
         self._update_joints()
         self.network.subscribe(STAMP_COB_ID, self._on_stamp)
-        self.network.subscribe(0x80, lambda *_: self._syncs.put(self._stamp))
-        self._loop = threading.Thread(target=self._run, name='ethd_emulator', daemon=True)
+        self.network.subscribe(0x80, self._on_sync)
+        self._loop = threading.Thread(target=self._watch, name='ethd_emulator', daemon=True)
         self._loop.start()
         self.get_logger().info(f'{len(self.drives)} drives on {d.interface} {d.channel}:'
                                f'{port}, waiting for SYNC')
@@ -155,32 +156,45 @@ class EmulatorNode(Node):
         for i, drive in enumerate(self.drives):
             drive.q, drive.dq = self.phys.q[i], out.dq_meas[i]
 
-    def _run(self) -> None:
-        """One world step per SYNC; on the drives' SYNC watchdog, on this node's clock."""
+    def _on_sync(self, can_id: int, data: bytes, timestamp: float) -> None:
+        """A SYNC (the bus's thread): one world step, at once."""
+        self._last_sync = time.monotonic()
+        if not self._done.is_set():
+            try:
+                self._step(self._stamp or time.time_ns())
+            except Exception:  # the context went down under a publish: a stop
+                if self.context.ok():
+                    raise
+
+    def _watch(self) -> None:
+        """Between SYNCs: the drives' watchdogs; without SYNC, the world on this clock."""
         own_deadline = None
         try:
             while not self._done.is_set() and self.context.ok():
-                try:
-                    stamp = self._syncs.get(timeout=self.dt if own_deadline is None else
-                                            max(0.0, own_deadline - time.monotonic()))
+                time.sleep(self.dt if own_deadline is None else
+                           max(0.0, own_deadline - time.monotonic()))
+                if time.monotonic() - self._last_sync < 2.0 * self.dt:
                     own_deadline = None
-                except queue.Empty:
-                    lost = [d.check_sync() for d in self.drives]
-                    if not any(lost):
-                        continue
-                    if own_deadline is None:
-                        own_deadline = time.monotonic()
-                    own_deadline += self.dt
-                    self.own_clock_steps += 1
-                    self._step(None)
                     continue
-                self._step(stamp or time.time_ns())
+                lost = [d.check_sync() for d in self.drives]
+                if not any(lost):
+                    own_deadline = None
+                    continue
+                if own_deadline is None:
+                    own_deadline = time.monotonic()
+                own_deadline += self.dt
+                self.own_clock_steps += 1
+                self._step(None)
         except Exception:  # the context went down under a publish: a stop, not a failure
             if self.context.ok():
                 raise
 
     def _step(self, stamp: int | None) -> None:
         """One period: at a SYNC stamped ``stamp`` (ns), or on the own clock (None)."""
+        with self._step_lock:
+            self._step_locked(stamp)
+
+    def _step_locked(self, stamp: int | None) -> None:
         self._update_joints()
         if stamp is not None:
             for drive in self.drives:

@@ -19,14 +19,19 @@ was seen in the tests. It is a test bus: a real device uses a real interface (``
 
 from __future__ import annotations
 
+import logging
 import os
 import select
 import socket
 import struct
+import threading
 import time
 from typing import Any
 
 import can
+import canopen
+
+log = logging.getLogger('ethd_drive.bus')
 
 #: the default group and port of the emulated bus
 GROUP = '239.74.163.2'
@@ -64,6 +69,32 @@ class LoopbackBus(can.BusABC):
                 f'udp_loopback {channel}:{port}: {exc}') from None
         self._sock = sock
         super().__init__(channel=channel, **kwargs)
+
+    def send_raw(self, can_id: int, data: bytes) -> None:
+        """Send a standard data frame without building a :class:`can.Message`."""
+        try:
+            self._sock.sendto(_FRAME.pack(self._token, can_id, 0, len(data),
+                                          bytes(data).ljust(8, b'\0')), self._dest)
+        except OSError as exc:
+            raise can.CanOperationError(f'udp_loopback: send failed: {exc}') from None
+
+    def recv_raw(self, timeout: float) -> tuple[int, bytes] | None:
+        """The next data frame of another bus as (id, data), or None after ``timeout`` s."""
+        end = time.monotonic() + timeout
+        while True:
+            try:
+                ready, _, _ = select.select([self._sock], [], [],
+                                            max(0.0, end - time.monotonic()))
+                if not ready:
+                    return None
+                raw = self._sock.recv(64)
+            except (OSError, ValueError):  # closed under the reader
+                return None
+            if len(raw) != _FRAME.size:
+                continue
+            token, can_id, flags, dlc, data = _FRAME.unpack(raw)
+            if token != self._token and not flags & (_RTR | _ERR):
+                return can_id, data[:min(dlc, 8)]
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Send one frame to every other bus on the group."""
@@ -110,6 +141,56 @@ class LoopbackBus(can.BusABC):
         """Close the socket."""
         super().shutdown()
         self._sock.close()
+
+
+class FastNetwork(canopen.Network):
+    """
+    canopen's Network on a :class:`LoopbackBus` without python-can's per-frame objects.
+
+    A reader thread of its own hands each frame's id and data straight to canopen's dispatch
+    (:meth:`canopen.Network.notify`) and :meth:`send_message` packs the frame itself: no
+    :class:`can.Message` and no Notifier per frame (about 20 us a frame less, at seven
+    frames a millisecond). On another bus it is canopen's Network as it is.
+    """
+
+    def connect(self, *args: Any, **kwargs: Any) -> canopen.Network:
+        """Start the reader (a LoopbackBus), else canopen's Notifier."""
+        if not isinstance(self.bus, LoopbackBus):
+            return super().connect(*args, **kwargs)
+        self._running = True
+        self._reader = threading.Thread(target=self._read, name='ethd_can_rx', daemon=True)
+        self._reader.start()
+        return self
+
+    def _read(self) -> None:
+        bus = self.bus
+        while self._running:
+            got = bus.recv_raw(0.1)
+            if got is not None:
+                try:
+                    self.notify(got[0], bytearray(got[1]), time.time())
+                except Exception as exc:  # noqa: BLE001 - as canopen's listener: log, go on
+                    log.error('udp_loopback: a callback failed: %s', exc)
+
+    def send_message(self, can_id: int, data: bytes, remote: bool = False) -> None:
+        """Send a frame (thread-safe: one datagram per frame)."""
+        if isinstance(self.bus, LoopbackBus) and not remote:
+            self.bus.send_raw(can_id, bytes(data))
+        else:
+            super().send_message(can_id, data, remote)
+
+    def disconnect(self) -> None:
+        """Stop the reader, close the bus."""
+        if not isinstance(self.bus, LoopbackBus):
+            super().disconnect()
+            return
+        self._running = False
+        for node in self.nodes.values():
+            if hasattr(node, 'pdo'):
+                node.pdo.stop()
+        self._reader.join(1.0)
+        self.bus.shutdown()
+        self.bus = None
 
 
 def open_bus(interface: str, channel: str, port: int = PORT, bitrate: int = 1_000_000

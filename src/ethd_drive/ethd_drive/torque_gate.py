@@ -24,6 +24,10 @@ class Decision(NamedTuple):
     reason: str                   # why not the command as it came ('' when it is)
 
 
+#: s the first command may take after the cycle starts (the controller's first ticks)
+FIRST_COMMAND = 0.5
+
+
 class TorqueGate:
     """The newest command and the checks it must pass (see the module's text)."""
 
@@ -52,8 +56,10 @@ class TorqueGate:
         if not self.calibrated:
             return Decision(zero, True, 'not calibrated: run ethd drive calibrate')
         newest = max(self.received, self.since)
-        if self.command is None and now - self.since > self.timeout:
-            return Decision(zero, True, f'no torque command in {self.timeout * 1e3:.0f} ms')
+        if self.command is None:
+            if now - self.since > max(self.timeout, FIRST_COMMAND):
+                return Decision(zero, True, f'no torque command in {FIRST_COMMAND:g} s')
+            return Decision(zero, False, 'no torque command yet')
         if now - newest > self.timeout:
             return Decision(zero, True, f'stale torque command: the newest is '
                             f'{(now - self.received) * 1e3:.1f} ms old (timeout '

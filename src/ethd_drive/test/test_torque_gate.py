@@ -16,8 +16,9 @@ def _gate(calibrated=True):
 def test_fresh_limited_stale():
     g = _gate()
     q = (1.0, 2.0)
-    assert g.decide(100.005, q).stop is False  # within the timeout from the start
-    assert 'no torque command' in g.decide(100.03, q).reason
+    assert g.decide(100.005, q).stop is False  # the first command may take 0.5 s
+    assert not g.decide(100.4, q).stop and g.decide(100.4, q).torque == (0.0, 0.0)
+    assert 'no torque command in 0.5 s' in g.decide(100.51, q).reason
     g.take((1.5, -9.0), 100.03)
     d = g.decide(100.031, q)
     assert d.torque == (1.5, -4.0) and not d.stop and 'joint2 limited to 4 N.m' in d.reason

@@ -58,6 +58,7 @@ class BusListener:
         self.bus = LoopbackBus(GROUP, PORT)
         self.syncs: list[float] = []
         self.emcy: list[tuple[float, int, int]] = []  # (time, node id, code)
+        self.waited: list[float] = []  # s: what the drives' SYNC watchdogs waited (EMCY 0x8700)
         self._stop = threading.Event()
         self._t = threading.Thread(target=self._run, daemon=True)
         self._t.start()
@@ -72,6 +73,8 @@ class BusListener:
             elif 0x81 <= msg.arbitration_id <= 0xFF and msg.dlc == 8:
                 code = int.from_bytes(bytes(msg.data[:2]), 'little')
                 self.emcy.append((time.monotonic(), msg.arbitration_id - 0x80, code))
+                if code == 0x8700:
+                    self.waited.append(int.from_bytes(bytes(msg.data[3:7]), 'little') * 1e-6)
 
     def close(self) -> None:
         self._stop.set()
@@ -172,7 +175,7 @@ def test_emcy_stops_both_drives_and_is_reported(rig):
     t0 = time.monotonic()
     _param('fault', 'emcy joint1 0x2310')
     emcy_at = _wait(lambda: any(c == 0x2310 for _, _, c in rig['bus'].emcy), 10.0)
-    assert emcy_at
+    assert emcy_at, (rig['bus'].emcy[:5], rig['emu'].tail(6), rig['drive'].tail(6))
     t_emcy = next(t for t, _, c in rig['bus'].emcy if c == 0x2310)
     nan_s, zero_s = _stopped_after(rig, t_emcy)
     print(f'EMCY -> joint states NaN {nan_s * 1e3:.1f} ms, zero effort {zero_s * 1e3:.1f} ms '
@@ -223,11 +226,12 @@ def test_drive_node_killed_the_drives_stop_themselves(rig):
     bus = rig['bus']
     os.kill(rig['drive'].proc.pid, signal.SIGKILL)
     rig['drive'].proc.wait(10)
-    assert _wait(lambda: any(c == 0x8700 for _, _, c in bus.emcy), 5.0), bus.emcy
-    last_sync = max(bus.syncs)
-    stops = [t for t, _, c in bus.emcy if c == 0x8700]
+    assert _wait(lambda: len(bus.waited) >= 2, 5.0), (bus.emcy, rig['emu'].tail(6))
     timeout = load_device_file().torque_timeout
-    print(f'drive node killed: EMCY 0x8700 {(min(stops) - last_sync) * 1e3:.1f} ms after the '
-          f'last SYNC (watchdog {timeout * 1e3:.0f} ms)')
-    assert len({n for _, n, c in bus.emcy if c == 0x8700}) == 2
-    assert min(stops) - last_sync >= timeout * 0.9 and min(stops) - last_sync < timeout + 0.5
+    # each drive says how long it waited for a SYNC (its own clock: the test's thread may be
+    # late to read the frames on a loaded machine)
+    print(f"drive node killed: each drive stopped itself after "
+          f"{', '.join(f'{w * 1e3:.1f}' for w in bus.waited[:2])} ms without SYNC (watchdog "
+          f'{timeout * 1e3:.0f} ms, checked every period)')
+    assert len({n for _, n, c in bus.emcy if c == 0x8700}) == 2, rig['emu'].tail(8)
+    assert all(timeout <= w < timeout + 0.5 for w in bus.waited[:2]), rig['emu'].tail(8)
