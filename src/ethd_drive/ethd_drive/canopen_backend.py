@@ -24,6 +24,13 @@ PARAMS = [
 ]
 
 
+def m_reactions(status: dict[str, str]) -> str:
+    """The reaction times of a status, 'emcy 1.2 ms, ...' ('none')."""
+    out = [f"{k[len('reaction_'):-3]} {v} ms" for k, v in status.items()
+           if k.startswith('reaction_')]
+    return ', '.join(out) or 'none'
+
+
 class CanopenBackend:
     """CiA 402 drives over CANopen (see the module's text)."""
 
@@ -31,6 +38,7 @@ class CanopenBackend:
                  ) -> None:
         """Connect to the bus and configure the drives (raises DriveError if they fail)."""
         self.hooks = hooks
+        self.log = node.get_logger().info
         self.master = CanopenMaster(device, params['bus_port'], node.get_logger().warning)
         self.master.connect(params['connect_timeout'])
         node.get_logger().info(
@@ -62,5 +70,10 @@ class CanopenBackend:
         return out
 
     def close(self) -> None:
-        """Quick stop and disable the drives, release the bus."""
+        """Quick stop and disable the drives, release the bus; the cycle's summary."""
         self.master.close()
+        st = self.status()
+        self.log(f"canopen: {st['cycles']} SYNCs, {st['tpdo_missed']} without all their TPDOs, "
+                 f"{st['periods_lost']} periods lost; SYNC -> last TPDO p50 "
+                 f"{st.get('sync_to_tpdo_p50_ms', '-')} ms, p99 "
+                 f"{st.get('sync_to_tpdo_p99_ms', '-')} ms; reactions {m_reactions(st)}")

@@ -35,6 +35,7 @@ stays until the node restarts.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 import logging
@@ -62,6 +63,8 @@ _RPDO1 = struct.Struct('<Hh')   # controlword, target torque
 #: the emulated bus's stamp of each SYNC (the TIME object's COB-ID), ns
 STAMP_COB_ID = 0x100
 _STAMP = struct.Struct('<q')
+#: SYNCs out without all their TPDOs before the oldest counts as missed
+MAX_OUTSTANDING = 4
 #: EMCY codes of the communication faults, which the drives recover from (CiA 301: 0x81xx
 #: communication, 0x8700 SYNC controller)
 COMMUNICATION_CODES = range(0x8100, 0x81FF + 1), range(0x8700, 0x87FF + 1)
@@ -122,7 +125,8 @@ class CanopenMaster:
         self.stopped_reason = ''     # why the drives are stopped now ('' running)
         self.reaction: dict[str, float] = {}  # fault -> s from its detection to the stop sent
         self.send_stamps = device.interface == 'udp_loopback'
-        self._cycle: tuple[int, float, tuple[float, float]] | None = None  # the SYNC out
+        # the SYNCs out whose TPDOs have not all come: (stamp, monotonic, effort to report)
+        self._cycles: deque[tuple[int, float, tuple[float, float]]] = deque()
         self._q = (math.nan, math.nan)
         self._publish: Callable[[Sample], None] = lambda sample: None
 
@@ -233,10 +237,13 @@ class CanopenMaster:
                 elif which == 1 and len(data) >= _TPDO2.size:
                     link.velocity, link.torque_actual = _TPDO2.unpack_from(data)
                 link.got |= 1 << which
-                cycle = self._cycle
-                if cycle is None or not all(lk.got == 3 for lk in self.links):
+                if not all(lk.got == 3 for lk in self.links):
                     return
-                self._cycle = None
+                for lk in self.links:
+                    lk.got = 0
+                if not self._cycles:
+                    return
+                cycle = self._cycles.popleft()  # the oldest SYNC out: the drives answer in order
                 snap = [(lk.status, lk.position, lk.velocity) for lk in self.links]
             self._complete(cycle, snap)
         return on
@@ -323,7 +330,10 @@ class CanopenMaster:
         The SYNC cycle until :meth:`close` (see the module's text).
 
         This thread sends; the bus's thread publishes a cycle's sample as soon as both drives'
-        TPDOs of its SYNC are in (no hand-over between threads on the way back).
+        TPDOs of its SYNC are in (no hand-over between threads on the way back), also when they
+        come after the next SYNC has gone out (a loaded host): the drives answer the SYNCs in
+        order, so a complete set of TPDOs is the oldest SYNC's without an answer; a SYNC
+        unanswered while :data:`MAX_OUTSTANDING` newer ones went out is counted missed.
         """
         period = self.device.sync_period
         self._publish = publish
@@ -338,17 +348,14 @@ class CanopenMaster:
                 lost = int(-delay / period)
                 self.overruns += lost
                 deadline += lost * period
-            with self._cond:
-                if self._cycle is not None:
-                    self.missed += 1  # the last SYNC's TPDOs did not all come in a period
-                self._cycle = None
-                for link in self.links:
-                    link.got = 0
             dec = decide(self._q)
             sent = self._send(dec, time.monotonic())
             stamp = time.time_ns()
             with self._cond:
-                self._cycle = (stamp, time.monotonic(), applied)
+                while len(self._cycles) >= MAX_OUTSTANDING:
+                    self._cycles.popleft()
+                    self.missed += 1  # its TPDOs never all came
+                self._cycles.append((stamp, time.monotonic(), applied))
             if self.send_stamps:
                 self.network.send_message(STAMP_COB_ID, _STAMP.pack(stamp))
             self.network.send_message(0x80, b'')
