@@ -48,6 +48,8 @@ from ethd_sim.physics import Physics
 from ethd_sim.scenario import load_scenario
 from ethd_sim.trajectory import LoopedTrajectory
 
+#: the node's name (the package's other node, the drive node, is ``ethd_drive``)
+NODE = 'ethd_drive_emulator'
 FAULTS = ('emcy', 'following', 'heartbeat')
 
 PARAMS = [
@@ -90,7 +92,7 @@ class EmulatorNode(Node):
 
     def __init__(self) -> None:
         """Load the device file and the scenario; the bus opens from a timer."""
-        super().__init__('ethd_drive_emulator')
+        super().__init__(NODE)
         self.params = p = NodeParams(self, PARAMS, validate=lambda v: parse_fault(v['fault']),
                                      apply=self._apply)
         # the hardware's stand-in: a loaded host must not slow it down (SCHED_FIFO, as the

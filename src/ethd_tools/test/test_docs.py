@@ -149,7 +149,8 @@ def test_every_node_parameter_in_reference_with_its_default(site):
     mods = _node_modules()
     assert len(mods) >= 5
     for module, mod in mods:
-        node = '/' + module.split('.')[0]
+        # a node named after its package, or the module's NODE (a package of two nodes)
+        node = '/' + getattr(mod, 'NODE', module.split('.')[0])
         assert node in page.rows, f'no section for {node} ({module})'
         rows = {r[0]: r for r in page.rows[node] if r}
         for p in mod.PARAMS:
