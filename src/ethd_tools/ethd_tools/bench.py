@@ -18,11 +18,16 @@ from ethd_controller.controller import Controller
 from ethd_device.device import DeviceParams
 from ethd_sim.headless import run
 from ethd_sim.scenario import PAPER_SCENARIOS, load_scenario
+from ethd_tools.bench_parts import part_times
 
 
 def bench(repeats: int = 3) -> dict[str, Any]:
     """
     Time the simulation alone, bag writing, bag reading + metrics, for one and all scenarios.
+
+    ``headless_parts`` splits the simulation's time into the parts of its step
+    (:func:`ethd_tools.bench_parts.part_times`): seconds per run, share, and the factor each
+    part alone would allow.
 
     :return: numbers, in seconds and ratios to real time (best of ``repeats``).
     """
@@ -40,6 +45,7 @@ def bench(repeats: int = 3) -> dict[str, Any]:
         # as under ethd up: a file every RECORD_SPLIT s of messages (closing one costs)
         rec_split = _record_rate(raw, types, Path(tmp) / 'rec_split', 'mcap', RECORD_SPLIT)
     step_us = controller_step_us(scn, repeats)
+    parts = part_times(scn, repeats)
     t0 = time.perf_counter()
     for name in PAPER_SCENARIOS:
         run(load_scenario(name))
@@ -47,6 +53,8 @@ def bench(repeats: int = 3) -> dict[str, Any]:
     return {
         'scenario': 'fig12_smooth', 'simulated_s': scn.duration,
         'sim_only_s': round(sim, 3), 'sim_realtime_factor': round(scn.duration / sim, 1),
+        'headless_parts': parts['parts'],
+        'headless_parts_timed_overhead': round(parts['timed_total_s'] / parts['total_s'], 2),
         'bag_write_s': round(w, 3), 'bag_read_s': round(r, 3), 'metrics_s': round(m, 3),
         'messages': msgs, 'bag_read_msgs_per_s': round(msgs / r),
         'end_to_end_realtime_factor': round(scn.duration / (sim + w + r + m), 1),
