@@ -222,11 +222,16 @@ class TickColumns:
         :param topics: default: every per-tick topic.
         """
         self.topics = tuple(tick_topics() if topics is None else topics)
-        self.columns = {c: np.zeros(n) for c in tick_columns(self.topics)}
+        names = tick_columns(self.topics)
+        # one array, a column each (Fortran order: every column contiguous), filled a row a
+        # tick: one assignment per tick instead of one per column
+        self._table = np.zeros((n, len(names)), order='F')
+        self.columns = {c: self._table[:, i] for i, c in enumerate(names)}
         self.labels: dict[str, list[str]] = {c: [''] * n for c in tick_labels(self.topics)}
-        # paths parsed once: the headless runner fills these 4,500 times a scenario
-        self._cols = [(t.name, self.columns[c], *parse_path(p)) for t in self.topics
-                      for c, p in t.columns.items()]
+        # paths parsed once: the headless runner fills these 4,500 times a scenario; per
+        # topic, in the columns' order
+        self._cols = [(t.name, tuple(parse_path(p) for p in t.columns.values()))
+                      for t in self.topics]
         self._labels = [(t.name, self.labels[c], *parse_path(label_path(s)))
                         for t in self.topics for c, s in t.labels.items()]
 
@@ -236,11 +241,21 @@ class TickColumns:
 
         :param published: topic name -> its message's fields (every topic of this table).
         """
-        self.columns['t'][k] = t
-        for topic, column, top, sub in self._cols:
-            column[k] = _parsed_value(published[topic], top, sub)
+        value = _parsed_value
+        row = [t]
+        put = row.append
+        for topic, paths in self._cols:
+            fields = published[topic]
+            for top, sub in paths:  # _parsed_value, its two common cases inline
+                if sub is None:
+                    put(fields[top])
+                elif type(sub) is int:
+                    put(fields[top][sub])
+                else:
+                    put(value(fields, top, sub))
+        self._table[k] = row
         for topic, labels, top, sub in self._labels:
-            labels[k] = str(_parsed_value(published[topic], top, sub))
+            labels[k] = str(value(published[topic], top, sub))
 
 
 class StreamColumns:
@@ -263,10 +278,9 @@ class StreamColumns:
     def add(self, t: float, fields: Mapping[str, Any]) -> None:
         """Store one message: its time (s) and its fields (message-shaped values)."""
         self._t.append(t)
-        self._rows.append(tuple(float(_parsed_value(fields, top, sub))
-                                for _, top, sub in self._cols))
-        self._lrows.append(tuple(str(_parsed_value(fields, top, sub))
-                                 for _, top, sub in self._labels))
+        value = _parsed_value
+        self._rows.append(tuple([float(value(fields, top, sub)) for _, top, sub in self._cols]))
+        self._lrows.append(tuple([str(value(fields, top, sub)) for _, top, sub in self._labels]))
 
     def arrays(self) -> Stream:
         """The stream so far."""

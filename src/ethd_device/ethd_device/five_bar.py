@@ -118,8 +118,39 @@ def fk_jacobian(geom: FiveBarGeometry, q1: float, q2: float
     """
     P and J(q) together, sharing the elbow computation (the 1 kHz loop needs both).
 
+    The operations of :func:`_arms`, :func:`_close` and :func:`_jac` in one body, in the same
+    order (the same floats: :func:`fk_jacobian_reference` is the three calls, and a test
+    holds them equal); the sim calls it five times a tick, the runner and the controller once.
+
     :raises KinematicsError: unreachable or singular.
     """
+    h = 0.5 * geom.base
+    l1 = geom.proximal
+    c1, c2 = l1 * math.cos(q1), l1 * math.cos(q2)
+    b1x, b1y, b2x, b2y = -h + c1, l1 * math.sin(q1), h + c2, l1 * math.sin(q2)
+    dx, dy = b2x - b1x, b2y - b1y
+    cc = dx * dx + dy * dy
+    l2 = geom.distal
+    h2 = l2 * l2 - 0.25 * cc
+    if h2 <= 0.0 or cc <= 0.0:
+        raise KinematicsError(f'five-bar cannot close at q=({q1:.4f}, {q2:.4f}) rad')
+    c = math.sqrt(cc)
+    hh = math.sqrt(h2)
+    px, py = 0.5 * (b1x + b2x) - hh * dy / c, 0.5 * (b1y + b2y) + hh * dx / c
+    a11, a12 = px - b1x, py - b1y
+    a21, a22 = px - b2x, py - b2y
+    s1 = a11 * (-b1y) + a12 * c1
+    s2 = a21 * (-b2y) + a22 * c2
+    det = a11 * a22 - a12 * a21
+    if abs(det) < 1e-12:
+        raise KinematicsError(f'five-bar singular at q=({q1:.4f}, {q2:.4f}) rad')
+    inv = 1.0 / det
+    return (px, py), (a22 * inv * s1, -a12 * inv * s2, -a21 * inv * s1, a11 * inv * s2)
+
+
+def fk_jacobian_reference(geom: FiveBarGeometry, q1: float, q2: float
+                          ) -> tuple[tuple[float, float], tuple[float, float, float, float]]:
+    """:func:`fk_jacobian` as the three steps it inlines (the reference its test holds)."""
     arms = _arms(geom, q1, q2)
     p = _close(geom, q1, q2, arms)
     return p, _jac(q1, q2, p, arms)

@@ -12,6 +12,7 @@ within range gives the background level.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 import math
 
 import numpy as np
@@ -120,30 +121,53 @@ class RingSensors:
         :param finger_ring: finger centre in the ring frame, m.
         :return: m per sensor; inf where the finger is not in view.
         """
+        return np.array(self._distances(finger_ring, finger_radius))
+
+    def _distances(self, finger_ring: tuple[float, float], finger_radius: float
+                   ) -> list[float]:
+        """:meth:`distances` as a list of floats (what :meth:`read` counts from)."""
         fx, fy = finger_ring
-        out = np.full(self.count, math.inf)
-        half = 0.5 * self.fov
         r2 = finger_radius * finger_radius
-        for i, th in enumerate(self.angles):
-            sx, sy = self.ring_radius * math.cos(th), self.ring_radius * math.sin(th)
-            best = math.inf
-            for off in (0.0, -0.5 * half, 0.5 * half, -half, half):
-                ux, uy = -math.cos(th + off), -math.sin(th + off)
-                # |s + t u - f|^2 = r^2
-                wx, wy = sx - fx, sy - fy
+        max_range, inf, sqrt = self.max_range, math.inf, math.sqrt
+        out = []
+        for sx, sy, views in self._views:
+            best = inf
+            # |s + t u - f|^2 = r^2
+            wx, wy = sx - fx, sy - fy
+            w2 = wx * wx + wy * wy
+            c = w2 - r2
+            for ux, uy, central in views:
                 b = wx * ux + wy * uy
-                disc = b * b - (wx * wx + wy * wy - r2)
+                disc = b * b - c
                 if disc < 0:
                     continue
-                t = -b - math.sqrt(disc)
+                t = -b - sqrt(disc)
                 if t < 0:
-                    t = 0.0 if (wx * wx + wy * wy) < r2 else -b + math.sqrt(disc)
+                    t = 0.0 if w2 < r2 else -b + sqrt(disc)
                 if 0 <= t < best:
                     best = t
-                if off == 0.0 and best < math.inf:
+                if central and best < inf:
                     break
-            out[i] = best if best <= self.max_range else math.inf
+            out.append(best if best <= max_range else inf)
         return out
+
+    @cached_property
+    def _views(self) -> tuple[tuple[float, float, tuple[tuple[float, float, bool], ...]], ...]:
+        """
+        Per sensor: its position (x, y) and its five rays (ux, uy, central), m and unit.
+
+        The central ray first, then the two at a quarter and the two at half the field of
+        view; :meth:`distances` stops at the central ray when it hits. Computed once per ring
+        (the sensors do not move on it).
+        """
+        half = 0.5 * self.fov
+        views = []
+        for th in self.angles:
+            rays = tuple((-math.cos(th + off), -math.sin(th + off), off == 0.0)
+                         for off in (0.0, -0.5 * half, 0.5 * half, -half, half))
+            views.append((self.ring_radius * math.cos(th), self.ring_radius * math.sin(th),
+                          rays))
+        return tuple(views)
 
     def read(self, finger_ring: tuple[float, float], finger_radius: float,
              rng: np.random.Generator | None, noise_scale: float = 1.0) -> np.ndarray:
@@ -153,9 +177,8 @@ class RingSensors:
         :param finger_ring: finger centre in the ring frame, m.
         :param noise_scale: multiplies the noise model's standard deviation (1: the model's).
         """
-        d = self.distances(finger_ring, finger_radius)
         m = self.model
-        clean = np.array([m.counts(x) for x in d])
+        clean = np.array([m.counts(x) for x in self._distances(finger_ring, finger_radius)])
         if rng is not None:
             sig = clean - m.background
             clean = clean + rng.normal(0.0, noise_scale, self.count) * (

@@ -98,3 +98,26 @@ def test_ring_position_of_bad_readings_is_nan():
     assert unreachable is not None
     for bad in ((), (q[0],), (math.nan, q[1]), (q[0], math.inf), unreachable):
         assert all(math.isnan(v) for v in ring_position(g, bad)), bad
+
+
+def test_fk_jacobian_is_its_reference_bit_for_bit():
+    import random
+
+    from ethd_device.five_bar import fk_jacobian, fk_jacobian_reference
+    rnd = random.Random(3)
+    geom = GEOM
+    checked = 0
+    for _ in range(20000):
+        q1, q2 = rnd.uniform(-1.0, 4.2), rnd.uniform(-1.0, 4.2)
+        try:
+            want = fk_jacobian_reference(geom, q1, q2)
+        except KinematicsError as exc:
+            try:
+                fk_jacobian(geom, q1, q2)
+            except KinematicsError as mine:
+                assert str(mine) == str(exc)
+                continue
+            raise AssertionError(f'no KinematicsError at {q1}, {q2}') from None
+        assert fk_jacobian(geom, q1, q2) == want
+        checked += 1
+    assert checked > 10000

@@ -56,6 +56,7 @@ class FingerKalman:
         kf.Q = q[[0, 2, 1, 3]][:, [0, 2, 1, 3]]  # reorder to (x, y, vx, vy)
         kf.R = np.eye(2) * meas_std ** 2
         self._kf = kf
+        self._eye = np.eye(4)
         self._meas_std = meas_std
         self._steps: dict[int, tuple[np.ndarray, np.ndarray]] = {1: (kf.F, kf.Q)}
         self.initialised = False
@@ -88,7 +89,11 @@ class FingerKalman:
         """Advance ``n`` control periods (n >= 1; 0 or less: nothing)."""
         if self.initialised and n > 0:
             f, q = self.transition(n)
-            self._kf.predict(F=f, Q=q)
+            kf = self._kf
+            # filterpy's KalmanFilter.predict(F=f, Q=q): its products in its order (the same
+            # floats; alpha is 1), without the copies of the prior that nothing here reads
+            kf.x = np.dot(f, kf.x)
+            kf.P = np.dot(np.dot(f, kf.P), f.T) + q
 
     def update(self, x: float, y: float, stamp: float) -> None:
         """
@@ -105,21 +110,31 @@ class FingerKalman:
             kf.P = np.diag([self._meas_std ** 2] * 2 + [0.1 ** 2] * 2)
             self.initialised = True
         else:
-            self._kf.update(np.array([x, y]))
+            # filterpy's KalmanFilter.update(z): its products in its order (the same floats),
+            # without its bookkeeping (z deep-copied, the posterior copied, the residual,
+            # S and K kept) that nothing here reads
+            kf = self._kf
+            h, r = kf.H, kf.R
+            resid = np.array([x, y]) - np.dot(h, kf.x)
+            pht = np.dot(kf.P, h.T)
+            gain = np.dot(pht, np.linalg.inv(np.dot(h, pht) + r))
+            kf.x = kf.x + np.dot(gain, resid)
+            i_kh = self._eye - np.dot(gain, h)
+            kf.P = np.dot(np.dot(i_kh, kf.P), i_kh.T) + np.dot(np.dot(gain, r), gain.T)
         self.last_measurement_time = stamp
 
     def state(self) -> tuple[float, float, float, float]:
         """(x, y, vx, vy), m and m/s; NaN before the first measurement."""
         if not self.initialised:
             return (math.nan,) * 4
-        s = self._kf.x
-        return (float(s[0]), float(s[1]), float(s[2]), float(s[3]))
+        x, y, vx, vy = self._kf.x.tolist()
+        return (x, y, vx, vy)
 
     def covariance(self) -> tuple[float, ...]:
         """P of (x, y, vx, vy), row-major (16 values); NaN before the first measurement."""
         if not self.initialised:
             return (math.nan,) * 16
-        return tuple(float(v) for v in self._kf.P.ravel())
+        return tuple(self._kf.P.ravel().tolist())
 
     def age(self, now: float) -> float:
         """Age of the last measurement at time ``now``, s (inf if none)."""

@@ -24,7 +24,6 @@ from ethd_device.device import (
     OPERATOR_MASS,
     RING_RADIUS,
     DeviceParams,
-    mass_matrix,
 )
 from ethd_device.five_bar import fk, fk_jacobian, ik
 from ethd_sim.trajectory import Trajectory
@@ -152,26 +151,29 @@ class Physics:
         geom = dev.geometry
         q, dq = self.q, self.dq
         fc = (0.0, 0.0)
+        viscous, coulomb, cv = dev.viscous, dev.coulomb, dev.coulomb_velocity
+        tanh = math.tanh
+        # mass_matrix's M(q) = diag(I_j) + m_tip J^T J, inlined (its properties once a step)
+        mt, ij = dev.tip_mass, dev.joint_inertia
+        contact, operator = self._contact, self._operator
         for _ in range(pp.substeps):
-            (rx, ry), j = fk_jacobian(geom, q[0], q[1])
-            vrx, vry = j[0] * dq[0] + j[1] * dq[1], j[2] * dq[0] + j[3] * dq[1]
-            fc = self._contact(rx, ry, vrx, vry)
+            (rx, ry), (j11, j12, j21, j22) = fk_jacobian(geom, q[0], q[1])
+            dq0, dq1 = dq
+            fc = contact(rx, ry, j11 * dq0 + j12 * dq1, j21 * dq0 + j22 * dq1)
+            f0, f1 = fc
             # reaction on the ring: -fc, to the joints through J^T
-            tc0 = -(j[0] * fc[0] + j[2] * fc[1])
-            tc1 = -(j[1] * fc[0] + j[3] * fc[1])
-            t0 = tau[0] + tc0 - dev.viscous * dq[0] - dev.coulomb * math.tanh(
-                dq[0] / dev.coulomb_velocity)
-            t1 = tau[1] + tc1 - dev.viscous * dq[1] - dev.coulomb * math.tanh(
-                dq[1] / dev.coulomb_velocity)
-            m = mass_matrix(dev, q[0], q[1], j)
-            det = m[0] * m[3] - m[1] * m[2]
-            a0 = (m[3] * t0 - m[1] * t1) / det
-            a1 = (-m[2] * t0 + m[0] * t1) / det
-            dq[0] += h * a0
-            dq[1] += h * a1
-            q[0] += h * dq[0]
-            q[1] += h * dq[1]
-            self._operator(h, fc)
+            t0 = tau[0] + -(j11 * f0 + j21 * f1) - viscous * dq0 - coulomb * tanh(dq0 / cv)
+            t1 = tau[1] + -(j12 * f0 + j22 * f1) - viscous * dq1 - coulomb * tanh(dq1 / cv)
+            m11 = ij + mt * (j11 * j11 + j21 * j21)
+            m12 = mt * (j11 * j12 + j21 * j22)
+            m22 = ij + mt * (j12 * j12 + j22 * j22)
+            det = m11 * m22 - m12 * m12
+            dq0 += h * ((m22 * t0 - m12 * t1) / det)
+            dq1 += h * ((-m12 * t0 + m11 * t1) / det)
+            dq[0], dq[1] = dq0, dq1
+            q[0] += h * dq0
+            q[1] += h * dq1
+            operator(h, fc)
             self.t += h
         self.t = round(self.t / pp.dt) * pp.dt  # no drift of the float clock
         self._effort = tau
