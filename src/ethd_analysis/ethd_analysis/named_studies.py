@@ -17,7 +17,7 @@ STUDY_FILES = {'zwidth': ('zwidth.md', 'zwidth.png', 'zwidth.json'),
 
 
 def run_named(name: str, out: Path, laws: str | None, sets: tuple[str, ...],
-              workers: int | None) -> int:
+              workers: int | None, scheduler: str | None = None) -> int:
     """
     Run one named study with a progress bar; print its table.
 
@@ -26,6 +26,7 @@ def run_named(name: str, out: Path, laws: str | None, sets: tuple[str, ...],
     :param laws: comma-separated laws (zwidth only; None: both).
     :param sets: scenario overrides for every run (zwidth only).
     :param workers: processes (None: os.cpu_count()).
+    :param scheduler: ``tcp://HOST:PORT``: the runs on that Dask cluster instead.
     :return: 0.
     :raises ConfigError: ``workers`` < 1.
     :raises EthdError: ``out`` holds the study's files, not written by the tools.
@@ -41,7 +42,7 @@ def run_named(name: str, out: Path, laws: str | None, sets: tuple[str, ...],
         law_t = tuple(x.strip() for x in laws.split(',') if x.strip()) if laws else zwidth.LAWS
         points = zwidth.grid(law_t, sets=(*zwidth.MAP_SETS, *sets))
         with tqdm(total=len(points), desc='sweep zwidth', unit='run') as bar:
-            res = zwidth.run_map(points, workers, bar.update)
+            res = zwidth.run_map(points, workers, bar.update, scheduler)
         md, png, js = zwidth.write_map(res, out)
         print(md.read_text())
         print(f'wrote {md}, {png} and {js}')
@@ -49,7 +50,8 @@ def run_named(name: str, out: Path, laws: str | None, sets: tuple[str, ...],
     from ethd_analysis import radius_study
     n = len(radius_study.RADII) * len(radius_study.RUNS)
     with tqdm(total=n, desc='sweep radius_estimate', unit='run') as bar:
-        res = radius_study.run_study(workers=workers, progress=bar.update)
+        res = radius_study.run_study(workers=workers, progress=bar.update,
+                                     scheduler=scheduler)
     md, png = radius_study.write_study(res, out)
     print(md.read_text())
     print(f'wrote {md} and {png}')

@@ -104,13 +104,15 @@ def _stop(workers: list[tuple[mp.Process, Connection]]) -> None:
 
 
 def run_pool(fn: Callable[[Any], Any], items: Sequence[Any], workers: int | None = None,
-             progress: Callable[[int], None] | None = None) -> list[Any]:
+             progress: Callable[[int], None] | None = None,
+             on_result: Callable[[int, Any], None] | None = None) -> list[Any]:
     """
     ``fn`` on every item in worker processes; the results in item order.
 
     :param fn: a top-level function (picklable).
     :param workers: processes (None: os.cpu_count()), at most one per item.
     :param progress: called with 1 after each finished item.
+    :param on_result: called with (index, result) as each item finishes (before ``progress``).
     :raises ConfigError: ``workers`` < 1.
     :raises PoolInterrupted: a signal (KeyboardInterrupt) stopped it; the workers are gone.
     :raises Exception: the first exception of ``fn``, re-raised here (the workers are gone).
@@ -148,6 +150,8 @@ def run_pool(fn: Callable[[Any], Any], items: Sequence[Any], workers: int | None
                 done[i] = value
                 del busy[conn]
                 idle.append(conn)
+                if on_result is not None:
+                    on_result(i, value)
                 if progress is not None:
                     progress(1)
     except KeyboardInterrupt:

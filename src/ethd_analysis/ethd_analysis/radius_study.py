@@ -72,10 +72,18 @@ def _rf_in_contact(cols: dict[str, np.ndarray]) -> tuple[float, float]:
 
 
 def run_study(radii: tuple[float, ...] = RADII, workers: int | None = None,
-              progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
-    """Every run x radius in a process pool, in (radius, run) order."""
-    from ethd_analysis.pool import run_pool
+              progress: Callable[[int], None] | None = None,
+              scheduler: str | None = None) -> list[dict[str, Any]]:
+    """
+    Every run x radius in a process pool, in (radius, run) order.
+
+    :param scheduler: ``tcp://HOST:PORT``: on that Dask cluster instead (``workers`` not used).
+    """
     jobs = [(lbl, r) for r in radii for lbl in RUNS]
+    if scheduler is not None:
+        from ethd_analysis.dask_grid import map_on_cluster
+        return map_on_cluster(_run_job, jobs, scheduler, progress)
+    from ethd_analysis.pool import run_pool
     return run_pool(_run_job, jobs, workers, progress)
 
 

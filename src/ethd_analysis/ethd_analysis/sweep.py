@@ -260,20 +260,57 @@ def run_point(point: GridPoint) -> dict[str, Any]:
 
 
 def run_sweep(spec: SweepSpec, workers: int | None = None,
-              progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
+              progress: Callable[[int], None] | None = None, scheduler: str | None = None,
+              results: Path | None = None, resume: bool = False) -> list[dict[str, Any]]:
     """
-    Run every grid point in a process pool (``workers``: None = os.cpu_count()).
+    Run every grid point: in a local process pool, or on a Dask cluster (``scheduler``).
 
-    :param progress: called with 1 after each finished point.
+    :param workers: local processes (None = os.cpu_count()); not used with ``scheduler``.
+    :param progress: called with 1 after each finished point (and once per point resumed).
+    :param scheduler: ``tcp://HOST:PORT`` of a running Dask scheduler
+        (:mod:`ethd_analysis.dask_grid`); None: the local pool.
+    :param results: a results file (:mod:`ethd_analysis.sweep_results`): each point's metrics
+        are added to it as the point finishes.
+    :param resume: keep the points already in ``results`` and run only the others (False:
+        the file is started afresh).
     :return: the metrics per point, in grid order.
-    :raises SweepInterrupted: a signal stopped it (the workers are gone); with the finished
-        points' metrics, in grid order.
+    :raises SweepInterrupted: a signal stopped it (the workers are gone, or the cluster's
+        tasks cancelled); with the finished points' metrics, in grid order.
     """
-    from ethd_analysis.pool import PoolInterrupted, run_pool
+    from ethd_analysis.pool import run_pool
+    from ethd_analysis.sweep_results import ResultsFile
+    points = expand_grid(spec)
+    file = ResultsFile(results) if results is not None else None
+    done: dict[int, dict[str, Any]] = {}
+    if file is not None:
+        if resume:
+            done = file.load(points)
+        else:
+            file.clear()
+    if progress is not None and done:
+        progress(len(done))
+    todo = [i for i in range(len(points)) if i not in done]
+
+    def finished(j: int, m: dict[str, Any]) -> None:
+        i = todo[j]
+        done[i] = m
+        if file is not None:
+            file.add(points[i], m)
+
     try:
-        return run_pool(run_point, expand_grid(spec), workers, progress)
-    except PoolInterrupted as exc:
-        raise SweepInterrupted([exc.done[i] for i in sorted(exc.done)], exc.total) from None
+        if scheduler is None:
+            run_pool(run_point, [points[i] for i in todo], workers, progress, finished)
+        else:
+            from ethd_analysis.dask_grid import run_on_cluster
+
+            def tick(j: int, m: dict[str, Any]) -> None:
+                finished(j, m)
+                if progress is not None:
+                    progress(1)
+            run_on_cluster(run_point, [points[i] for i in todo], scheduler, tick)
+    except KeyboardInterrupt:  # the pool's PoolInterrupted too: `done` has what it finished
+        raise SweepInterrupted([done[i] for i in sorted(done)], len(points)) from None
+    return [done[i] for i in range(len(points))]
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -368,8 +405,8 @@ def sweep_figure(spec: SweepSpec, results: list[dict[str, Any]], path: Path) -> 
     return Path(path)
 
 
-#: the files a sweep writes into its ``--out`` directory
-SWEEP_FILES = ('sweep.md', 'sweep.png')
+#: the files a sweep writes into its ``--out`` directory (the results file: a line per run)
+SWEEP_FILES = ('sweep.md', 'sweep.png', 'sweep_results.jsonl')
 
 
 def write_sweep(spec: SweepSpec, results: list[dict[str, Any]], out: Path,

@@ -177,8 +177,17 @@ def run_zpoint(point: ZPoint) -> dict[str, Any]:
 
 
 def run_map(points: list[ZPoint], workers: int | None = None,
-            progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
-    """Every point in a process pool (:func:`ethd_analysis.pool.run_pool`); grid order."""
+            progress: Callable[[int], None] | None = None,
+            scheduler: str | None = None) -> list[dict[str, Any]]:
+    """
+    Every point in a process pool (:func:`ethd_analysis.pool.run_pool`); grid order.
+
+    :param scheduler: ``tcp://HOST:PORT``: on that Dask cluster instead
+        (:func:`ethd_analysis.dask_grid.map_on_cluster`; ``workers`` not used).
+    """
+    if scheduler is not None:
+        from ethd_analysis.dask_grid import map_on_cluster
+        return map_on_cluster(run_zpoint, points, scheduler, progress)
     from ethd_analysis.pool import run_pool
     return run_pool(run_zpoint, points, workers, progress)
 

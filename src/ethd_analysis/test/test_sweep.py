@@ -1,4 +1,8 @@
-"""Sweeps: grid expansion, the derived approach speed, a short sweep writes table and figure."""
+"""
+Sweeps: grid expansion, approach speed, a short sweep's table and figure, a resumed sweep.
+
+The results file keeps each finished run; ``resume`` runs only the missing points.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ from ethd_analysis.sweep import (
     run_sweep,
     set_approach_speed,
     set_release_speed,
+    sweep_table,
     write_sweep,
 )
 from ethd_device.errors import ConfigError
@@ -108,3 +113,39 @@ def test_two_point_sweep_runs_and_writes_both_files(tmp_path):
     text = md.read_text()
     assert '| smooth | 0.006 |' in text and 'F_e steady ripple' in text
     assert png.stat().st_size > 5_000
+
+
+def test_resume_runs_only_the_points_missing_from_the_results_file(tmp_path):
+    spec = SweepSpec('finger.radius', (0.006, 0.008, 0.010), ('switch',), ('duration=0.5',),
+                     name='short')
+    file = tmp_path / 'sweep_results.jsonl'
+    full = run_sweep(spec, workers=1, results=file)
+    lines = file.read_text().splitlines()
+    assert len(lines) == 3
+    # a sweep stopped after its first run, killed while writing the second line
+    file.write_text(lines[0] + '\n' + lines[1][:25])
+    ran = []
+    resumed = run_sweep(spec, workers=1, progress=ran.append, results=file, resume=True)
+    assert ran == [1, 1, 1]   # one resumed (reported at once), two run
+    assert sweep_table(spec, resumed) == sweep_table(spec, full)
+    assert len([ln for ln in file.read_text().splitlines() if ln.endswith('}}')]) == 3
+    # without resume the file starts afresh
+    run_sweep(SweepSpec('finger.radius', (0.006,), ('switch',), ('duration=0.5',)),
+              workers=1, results=file)
+    assert len(file.read_text().splitlines()) == 1
+
+
+def test_results_file_keeps_floats_nan_and_the_point(tmp_path):
+    import numpy as np
+
+    from ethd_analysis.sweep_results import ResultsFile
+    points = expand_grid(SweepSpec('finger.radius', (0.006, 0.007), ('smooth',)))
+    f = ResultsFile(tmp_path / 'r.jsonl')
+    f.add(points[1], {'a': 0.1 + 0.2, 'b': math.nan, 'c': np.float64(1 / 3), 'd': None,
+                      'e': np.int64(4), 'law': 'smooth', 'value': 0.007})
+    got = f.load(points)
+    assert list(got) == [1]
+    m = got[1]
+    assert m['a'] == 0.1 + 0.2 and math.isnan(m['b']) and m['c'] == 1 / 3 and m['d'] is None
+    assert m['e'] == 4 and m['value'] == 0.007
+    assert f.load(expand_grid(SweepSpec('finger.radius', (0.007,), ('switch',)))) == {}

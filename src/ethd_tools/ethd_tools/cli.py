@@ -14,6 +14,7 @@ The ``ethd`` command line (pip-only install stand-in for ``ros2 run`` / ``ros2 b
     ethd smoke
     ethd bench
     ethd sweep (KEY=V1,V2,... | --named NAME) [--law switch,smooth] [--profile P] [--out DIR]
+               [--scheduler tcp://HOST:PORT] [--resume]
                [--set k=v ...]
     ethd view [BAG] [--namespace NS] [--screenshot PATH] ...
 """
@@ -306,7 +307,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     sets = ((f'profile={args.profile}',) if args.profile else ()) + tuple(args.set)
     if args.named in ('zwidth', 'radius_estimate'):
         from ethd_analysis.named_studies import run_named
-        return run_named(args.named, Path(args.out), args.law, sets, args.workers)
+        return run_named(args.named, Path(args.out), args.law, sets, args.workers,
+                         args.scheduler)
     if args.named is not None:
         spec = load_sweep(args.named)
     else:
@@ -315,21 +317,33 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.law:
         spec = replace(spec, laws=tuple(x.strip() for x in args.law.split(',') if x.strip()))
     spec = replace(spec, sets=(*spec.sets, *sets)).validated()
-    workers = check_workers(args.workers)
+    if args.scheduler is not None:
+        if args.workers is not None:
+            raise ConfigError('--workers is for the local pool: with --scheduler the '
+                              "cluster's workers run the grid")
+        from ethd_analysis.dask_grid import cluster_threads
+        workers = cluster_threads(args.scheduler)
+    else:
+        workers = check_workers(args.workers)
     n, seconds = estimate(spec, workers)
-    print(f'sweep {spec.name}: {estimate_text(n, seconds, workers)}', flush=True)
+    where = f' (the cluster at {args.scheduler})' if args.scheduler else ''
+    print(f'sweep {spec.name}: {estimate_text(n, seconds, workers)}{where}', flush=True)
     if n > CONFIRM_ABOVE and not args.yes:
         raise ConfigError(f'{n} runs is more than {CONFIRM_ABOVE}: add --yes to run them')
     out = Path(args.out)
     claim_out_dir(out, SWEEP_FILES)  # refused before anything runs
+    results_file = out / SWEEP_FILES[2]
     try:
         with tqdm(total=n, desc=f'sweep {spec.name}', unit='run') as bar:
-            results = run_sweep(spec, workers=workers, progress=bar.update)
+            results = run_sweep(spec, workers=workers, progress=bar.update,
+                                scheduler=args.scheduler, results=results_file,
+                                resume=args.resume)
     except SweepInterrupted as exc:  # the workers are gone; keep what is finished
         what = 'nothing written'
         if exc.results:
             md, png = write_sweep(spec, exc.results, out, note=f'Interrupted: {exc}.')
-            what = f'wrote {md} and {png}'
+            what = (f'wrote {md} and {png}; the same command with --resume runs only the '
+                    f'rest ({results_file} has the runs done)')
         print(f'ethd sweep: interrupted, {exc}: {what}', file=sys.stderr)
         return 128 + _stopped_by['signal']
     md, png = write_sweep(spec, results, out)
@@ -477,6 +491,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help='processes (default: os.cpu_count())')
     sw.add_argument('--yes', action='store_true',
                     help='run a grid of more than 1,000 runs (refused without it)')
+    sw.add_argument('--scheduler', metavar='tcp://HOST:PORT',
+                    help='run the grid on this Dask cluster (dask scheduler, dask worker) '
+                    'instead of the local pool')
+    sw.add_argument('--resume', action='store_true',
+                    help="keep the runs already in --out's sweep_results.jsonl, run the rest")
     _profile_arg(sw)
     sw.set_defaults(func=_cmd_sweep)
     # its options are ethd_view's own (ethd view --help): '+' as prefix hands '--x' over as is

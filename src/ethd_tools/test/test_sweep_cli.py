@@ -97,7 +97,11 @@ def test_a_signal_stops_parent_and_workers_and_keeps_the_finished_runs(tmp_path,
     assert len(rows) == int(m.group(1)) >= 2, md
     said = [ln for ln in text.splitlines() if ln.startswith('ethd sweep: ')]
     assert said == [f'ethd sweep: interrupted, {m.group(1)} of {N} runs finished: wrote '
-                    f'{out / "sweep.md"} and {out / "sweep.png"}'], text
+                    f'{out / "sweep.md"} and {out / "sweep.png"}; the same command with '
+                    f'--resume runs only the rest ({out / "sweep_results.jsonl"} has the runs '
+                    'done)'], text
+    kept = (out / 'sweep_results.jsonl').read_text().splitlines()
+    assert len(kept) >= int(m.group(1)), 'a finished run missing from the results file'
     stdout = (tmp_path / 'stdout').read_text()
     assert stdout.startswith(f'sweep {GRID.split("=")[0]}: {N} runs on 2 workers: about '), \
         stdout
