@@ -17,10 +17,7 @@ from __future__ import annotations
 
 import math
 
-from filterpy.common import Q_discrete_white_noise
-from filterpy.kalman import KalmanFilter
 import numpy as np
-from scipy.linalg import block_diag
 
 
 def extrapolate(x: float, y: float, vx: float, vy: float, dt: float) -> tuple[float, float]:
@@ -47,6 +44,12 @@ class FingerKalman:
         """
         if dt <= 0 or accel_std <= 0 or meas_std <= 0:
             raise ValueError('dt, accel_std and meas_std must be > 0')
+        # here, not at the top: filterpy loads scipy.stats (1.4 s), and the processes that
+        # only take the module's types and extrapolate (the controller, the sim, every
+        # ``ethd`` command through the scenario loader) never build a filter
+        from filterpy.common import Q_discrete_white_noise
+        from filterpy.kalman import KalmanFilter
+        from scipy.linalg import block_diag
         self.dt = dt
         kf = KalmanFilter(dim_x=4, dim_z=2)
         kf.F = np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], float)
