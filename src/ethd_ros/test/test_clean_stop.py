@@ -1,11 +1,12 @@
 """
 Ctrl-C of a node: exit 0 within 2 s, no FATAL line, no traceback.
 
-The five executables (and the composed process) are started as ``ethd run PKG EXE`` would
-start them, each in a process group of its own as a terminal does; once they have found each
-other they get SIGINT (or SIGTERM) to the group. Before the fix, the EventsExecutor logged the
-KeyboardInterrupt raised inside a callback as ``[FATAL] ... Exception in '...' callback``,
-and callbacks published on a context rclpy's own handler had shut down.
+The five executables (and the composed process) are started as ``ethd run PKG EXE`` would start
+them, each in a process group of its own as a terminal does; once they have found each other
+(every node under its fixed name, in '/') they get SIGINT (or SIGTERM) to the group. Before the
+fix, the EventsExecutor logged the KeyboardInterrupt raised inside a callback as ``[FATAL] ...
+Exception in '...' callback``, and callbacks published on a context rclpy's own handler had shut
+down.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ def _start(cmds: list[list[str]], logs: Path) -> list[tuple[str, subprocess.Pope
 
 
 def _wait_up(names: list[str], procs: list[tuple[str, subprocess.Popen, Path]]) -> None:
-    """Wait until every node name is in the ROS graph (imports done, spinning), then a bit."""
+    """Wait until every node is in the ROS graph under its fixed name, in '/', then a bit."""
     import rclpy
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -63,7 +64,8 @@ def _wait_up(names: list[str], procs: list[tuple[str, subprocess.Popen, Path]]) 
         end = time.monotonic() + UP_S
         missing = set(names)
         while missing and time.monotonic() < end:
-            missing = set(names) - set(probe.get_node_names())
+            missing = set(names) - {n for n, ns in probe.get_node_names_and_namespaces()
+                                    if ns == '/'}
             time.sleep(0.2)
         probe.destroy_node()
     finally:

@@ -1,8 +1,9 @@
 """
 Real processes over DDS: installed executables, fixed node names, SIGINT, messages.
 
-Executables sit where ros2 run looks, nodes come up under their fixed names and stop with code
-0 on SIGINT, and every custom message crosses a process boundary field for field.
+Executables sit where ros2 run looks, and every custom message crosses a process boundary field
+for field. That each node comes up under its fixed name in '/' and stops with code 0 on SIGINT
+(and SIGTERM), without a traceback: ``src/ethd_ros/test/test_clean_stop.py``.
 """
 
 import os
@@ -55,22 +56,6 @@ def test_every_package_in_ament_index():
     pkgs = get_packages_with_prefixes()
     for p in PACKAGES:
         assert p in pkgs, p
-
-
-@pytest.mark.parametrize('pkg,exe', EXECUTABLES)
-def test_node_shows_up_and_stops_cleanly_on_sigint(ros_node, pkg, exe):
-    proc = subprocess.Popen([str(find_executable(pkg, exe))], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    def up():
-        return any(n == pkg and ns == '/' for n, ns in ros_node.get_node_names_and_namespaces())
-    try:
-        appeared = _wait_for(up, ros_node)
-    finally:
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=15)
-    assert appeared, f'/{pkg} never appeared in the graph; its stderr: {err}'
-    assert proc.returncode == 0, err
-    assert 'Traceback' not in err
 
 
 PUBLISHER = textwrap.dedent("""
