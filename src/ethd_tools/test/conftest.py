@@ -4,11 +4,15 @@ Shared fixtures: the four paper experiments headless, once per pytest process; a
 ``make test`` runs each graph test file in a pytest process of its own, so it plays the four
 runs once beforehand into the directory named by :data:`CACHE_ENV` (``ethd experiment
 --headless --all --out DIR``); the fixture then reads their bags back instead of running them
-again in every process. Without the variable (a file run alone) it runs them itself.
+again in every process. The first process to read them leaves what it read (the recordings and
+their metrics) in :data:`PICKLE` there, and the later ones load that: reading and analysing the
+four bags took 14 s in each of the four processes. Without the variable (a file run alone) it
+runs them itself.
 """
 
 import os
 from pathlib import Path
+import pickle
 import select
 import shutil
 import subprocess
@@ -18,6 +22,8 @@ import pytest
 #: environment variable naming a directory of the four headless runs (``ethd experiment
 #: --headless --all`` layout)
 CACHE_ENV = 'ETHD_TEST_PAPER_RUNS'
+#: the file in that directory holding {name: (metrics, recording)} as read from its bags
+PICKLE = 'paper_runs.pickle'
 
 
 @pytest.fixture(scope='session')
@@ -30,10 +36,17 @@ def paper_runs(tmp_path_factory):
     cached = os.environ.get(CACHE_ENV)
     if cached and all((Path(cached) / n / 'metrics.json').is_file() for n in PAPER_SCENARIOS):
         out = Path(cached)
+        if (out / PICKLE).is_file():
+            with (out / PICKLE).open('rb') as f:
+                return out, pickle.load(f)
         runs = {}
         for name in PAPER_SCENARIOS:
             rec = read_recording(out / name / 'bag')
             runs[name] = (recording_metrics(rec, name), rec)
+        part = out / f'{PICKLE}.{os.getpid()}'
+        with part.open('wb') as f:
+            pickle.dump(runs, f, protocol=pickle.HIGHEST_PROTOCOL)
+        part.replace(out / PICKLE)  # whole or not at all
         return out, runs
     out = Path(tmp_path_factory.mktemp('paper'))
     runs = {}
