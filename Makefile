@@ -26,15 +26,26 @@ run: setup
 run-2d: setup
 	@$(ENV) python -m ethd_tools.cli experiment --group 2d --out $(OUT)/contact2d --compare-headless
 
-# the docs first (a broken link or a reference to a removed parameter fails), then the graph
-# test files each in a pytest process of their own: its own ROS domain (conftest.py) and a fresh
-# rclpy, so that no file's processes or DDS state reach the next one
+# the test files of src/ethd_tools/test that start no ROS graph (no node talks to another):
+# they run in one pytest process with the packages' own tests; a file not listed here (a new
+# one too) gets a pytest process of its own
+NO_GRAPH_TESTS := test_bags.py test_docs.py test_experiments.py test_rerun.py test_safety.py \
+  test_sample_bags.py test_setup.py test_soak_faults.py test_structure.py test_sweep_cli.py
+
+# the docs first (a broken link or a reference to a removed parameter fails; test_docs.py reads
+# that site), the four paper runs headless (read by every file that needs them), the packages'
+# tests and the files above, then each graph test file in a pytest process of its own: its own
+# ROS domain (conftest.py) and a fresh rclpy, so that no file's processes or DDS state reach
+# the next one; the seconds each took are printed after it
 test: setup docs
-	@$(ENV) ruff check . && python -m pytest -q --ignore=src/ethd_tools/test && \
-	runs=$$(mktemp -d) && python -m ethd_tools.cli experiment --headless --all --out "$$runs" \
-	  > /dev/null && \
+	@$(ENV) ruff check . && runs=$$(mktemp -d) && \
+	python -m ethd_tools.cli experiment --headless --all --out "$$runs" > /dev/null && \
+	export ETHD_TEST_PAPER_RUNS="$$runs" ETHD_TEST_SITE="$(abspath $(SITE))" && \
+	python -m pytest -q $(filter-out src/ethd_tools/test,$(wildcard src/*/test)) \
+	  $(addprefix src/ethd_tools/test/,$(NO_GRAPH_TESTS)) && \
 	fail=0; for f in src/ethd_tools/test/test_*.py; do \
-	  ETHD_TEST_PAPER_RUNS="$$runs" python -m pytest -q "$$f" || fail=1; done; \
+	  case " $(NO_GRAPH_TESTS) " in *" $${f##*/} "*) continue;; esac; \
+	  s=$$SECONDS; python -m pytest -q "$$f" || fail=1; echo "$$f: $$((SECONDS - s)) s"; done; \
 	rm -rf "$$runs"; exit $$fail
 
 # the documentation site into SITE (site/), warnings as errors; its Reference pages are

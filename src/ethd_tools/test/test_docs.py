@@ -1,12 +1,13 @@
 """
 The documentation stays true: the site builds with no warnings, its reference is the code's.
 
-The site is built (``mkdocs build --strict``, as ``make docs`` does) into a temporary folder;
-then the README's length and the absence of lab history are checked, and the generated
-reference must hold every ``ethd`` command and option, every executable, every node parameter
-with its default, every topic, message field and scenario key: all read here from the code,
-not from a list. With ``/usr/bin/chromium`` the front page and a tutorial are opened in
-headless Chromium and their screenshots must show the page and its figure.
+The site is built (``mkdocs build --strict``, as ``make docs`` does) into a temporary folder, or
+taken from ``make docs`` under ``make test`` (:data:`SITE_ENV`); then the README's length and the
+absence of lab history are checked, and the generated reference must hold every ``ethd`` command
+and option, every executable, every node parameter with its default, every topic, message field and
+scenario key: all read here from the code, not from a list. With ``/usr/bin/chromium`` the front
+page and a tutorial are opened in headless Chromium and their screenshots must show the page and
+its figure.
 """
 
 import argparse
@@ -77,8 +78,17 @@ def _page(site: Path, rel: str) -> _Page:
     return p
 
 
+#: environment variable naming a site ``make docs`` has just built (``mkdocs build --strict``,
+#: which stops on any warning): ``make test`` builds the docs first and hands the site over
+#: instead of building it a second time; without it (a file run alone) the fixture builds one
+SITE_ENV = 'ETHD_TEST_SITE'
+
+
 @pytest.fixture(scope='module')
 def site(tmp_path_factory):
+    built = os.environ.get(SITE_ENV)
+    if built and (Path(built) / 'index.html').is_file():
+        return Path(built)
     out = tmp_path_factory.mktemp('site')
     env = dict(os.environ, NO_MKDOCS_2_WARNING='1')
     r = subprocess.run([sys.executable, '-m', 'mkdocs', 'build', '--strict',
