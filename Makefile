@@ -40,13 +40,13 @@ NO_GRAPH_TESTS := test_bags.py test_docs.py test_experiments.py test_rerun.py te
 test: setup docs
 	@$(ENV) ruff check . && runs=$$(mktemp -d) && \
 	python -m ethd_tools.cli experiment --headless --all --out "$$runs" > /dev/null && \
-	export ETHD_TEST_PAPER_RUNS="$$runs" ETHD_TEST_SITE="$(abspath $(SITE))" && \
-	python -m pytest -q $(filter-out src/ethd_tools/test,$(wildcard src/*/test)) \
-	  $(addprefix src/ethd_tools/test/,$(NO_GRAPH_TESTS)) && \
-	fail=0; for f in src/ethd_tools/test/test_*.py; do \
+	export ETHD_TEST_PAPER_RUNS="$$runs" ETHD_TEST_SITE="$(abspath $(SITE))" && fail=0 && \
+	{ python -m pytest -q $(filter-out src/ethd_tools/test,$(wildcard src/*/test)) \
+	  $(addprefix src/ethd_tools/test/,$(NO_GRAPH_TESTS)) || fail=1; } && \
+	for f in src/ethd_tools/test/test_*.py; do \
 	  case " $(NO_GRAPH_TESTS) " in *" $${f##*/} "*) continue;; esac; \
 	  s=$$SECONDS; python -m pytest -q "$$f" || fail=1; echo "$$f: $$((SECONDS - s)) s"; done; \
-	rm -rf "$$runs"; exit $$fail
+	rm -rf "$$runs"; exit $${fail:-1}
 
 # the documentation site into SITE (site/), warnings as errors; its Reference pages are
 # generated from the code on every build (scripts/gen_reference.py, via scripts/mkdocs_hooks.py)
