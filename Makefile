@@ -30,7 +30,7 @@ run-2d: setup
 # they run in one pytest process with the packages' own tests; a file not listed here (a new
 # one too) gets a pytest process of its own
 NO_GRAPH_TESTS := test_bags.py test_docs.py test_experiments.py test_rerun.py test_safety.py \
-  test_sample_bags.py test_setup.py test_soak_faults.py test_structure.py test_sweep_cli.py
+  test_sample_bags.py test_setup.py test_soak_faults.py test_structure.py
 
 # the docs first (a broken link or a reference to a removed parameter fails; test_docs.py reads
 # that site), the four paper runs headless (read by every file that needs them), the packages'
