@@ -50,7 +50,11 @@ def test_separate_deployment_renders_the_wall(ros, tmp_path):
     # a test of the data flow between them, the guard's own tests are test_controller_live.py
     _, d = prepare('fig12_smooth', tmp_path, 'realtime', ['duration=60'], WIDE_GUARD_SLOW,
                    record=False, deployment='separate')
-    procs = start_graph(d, 'realtime', record=False, deployment='separate')
+    # every node at normal priority, as in the restart test below: with the sim and the
+    # controller at SCHED_FIFO (their default) a slow 2-core machine leaves the 300 Hz nodes so
+    # little that every scan is late (measured 2026-12-18: 60 s without one OK push)
+    env = {**os.environ, PRIORITY_ENV: '0'}
+    procs = start_graph(d, 'realtime', env=env, record=False, deployment='separate')
     assert [p.name for p in procs][-1] == 'sim' and len(procs) == 5
     obs = Observer('ethd_test_separate', ('/ethd/controller_state', '/ethd/finger_truth'))
     try:
