@@ -13,10 +13,9 @@ behind a joint_state_broadcaster and a forward_command_controller,
 
 from __future__ import annotations
 
-import importlib
 from typing import Any, NamedTuple, Protocol
 
-from ethd_device.errors import ConfigError
+from ethd_device.plugins import plugin_class, plugin_params
 
 
 class Sample(NamedTuple):
@@ -63,19 +62,11 @@ BACKENDS: dict[str, str] = {
 }
 
 
-def _module(name: str) -> Any:
-    try:
-        module, _ = BACKENDS[name].split(':')
-    except KeyError:
-        raise ConfigError(f"backend '{name}': not one of {', '.join(BACKENDS)}") from None
-    return importlib.import_module(module)
-
-
 def backend_class(name: str) -> Any:
     """The class of backend ``name``."""
-    return getattr(_module(name), BACKENDS[name].split(':')[1])
+    return plugin_class(BACKENDS, name)
 
 
 def backend_params(name: str) -> list[Any]:
     """The parameters backend ``name`` adds to the node (its module's ``PARAMS``)."""
-    return list(getattr(_module(name), 'PARAMS', []))
+    return plugin_params(BACKENDS, name)

@@ -11,10 +11,9 @@ parameter then accepts the name. ``sim`` and ``serial`` are the built-in ones.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-import importlib
 from typing import Any, Protocol
 
-from ethd_device.errors import ConfigError
+from ethd_device.plugins import plugin_class, plugin_params
 
 #: Publish one scan: its sampling stamp (ns) and the raw counts of every sensor.
 Publish = Callable[[int, Sequence[int]], None]
@@ -42,19 +41,11 @@ def register_backend(name: str, target: str) -> None:
     BACKENDS[name] = target
 
 
-def _module(name: str) -> Any:
-    try:
-        module, _ = BACKENDS[name].split(':')
-    except KeyError:
-        raise ConfigError(f"backend '{name}': not one of {', '.join(BACKENDS)}") from None
-    return importlib.import_module(module)
-
-
 def backend_class(name: str) -> Any:
     """The class of backend ``name``."""
-    return getattr(_module(name), BACKENDS[name].split(':')[1])
+    return plugin_class(BACKENDS, name)
 
 
 def backend_params(name: str) -> list[Any]:
     """The parameters backend ``name`` adds to the node (its module's ``PARAMS``)."""
-    return list(getattr(_module(name), 'PARAMS', []))
+    return plugin_params(BACKENDS, name)
