@@ -192,7 +192,11 @@ class TimingGuard:
         """
         if self._ramp_t >= self.ramp:
             return 1.0
-        self._ramp_t += period if period == period and period > 0.0 else self.nominal
+        return self._advance_ramp(period if period == period and period > 0.0 else self.nominal)
+
+    def _advance_ramp(self, period: float) -> float:
+        """Step the running ramp by ``period`` s; its scale now (1 at its end)."""
+        self._ramp_t += period
         return min(self._ramp_t / self.ramp, 1.0)
 
     def skip_ramp(self) -> None:
@@ -260,8 +264,7 @@ class TimingGuard:
                                 f'{self._period * 1e3:.2f} ms, input latency '
                                 f'{self._latency * 1e3:.2f} ms)')
         if self._ramp_t < self.ramp:
-            self._ramp_t += period
-            scale = min(self._ramp_t / self.ramp, 1.0)
+            scale = self._advance_ramp(period)
             return GuardVerdict(scale, delay, self.bound,
                                 '' if scale >= 1.0 else 'torque ramping in after a timing '
                                 'fallback')
