@@ -2,6 +2,7 @@
 
 import os
 from pathlib import Path
+import time
 
 import pytest
 
@@ -25,3 +26,13 @@ def unwritable(tmp_path: Path, name: str) -> Path:
     ro.mkdir()
     ro.chmod(0o555)
     return ro / 'out'
+
+
+def wait_until(pred, seconds: float) -> bool:
+    """Ask ``pred()`` every 10 ms for up to ``seconds``; whether it held."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if pred():
+            return True
+        time.sleep(0.01)
+    return False

@@ -27,6 +27,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from ethd_drive.device_file import load_device_file
 from ethd_drive.loopback_bus import GROUP, LoopbackBus
 import numpy as np
+from proc_helpers import wait_until
 import pytest
 import rclpy
 from sensor_msgs.msg import JointState
@@ -134,18 +135,9 @@ def _finite(sample) -> bool:
     return all(math.isfinite(v) for v in sample[1])
 
 
-def _wait(pred, seconds: float) -> bool:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def _running(rig) -> None:
     got = rig['got']
-    assert _wait(lambda: sum(1 for s in got[-600:] if _finite(s)) >= 500, 30.0), \
+    assert wait_until(lambda: sum(1 for s in got[-600:] if _finite(s)) >= 500, 30.0), \
         f"the drives never ran: {got[-2:]}; drive log: {rig['drive'].tail(8)}"
     # the effort reported is the set-point applied, exactly as sent
     assert any(s[2] == (0.05, -0.05) for s in got[-50:]), got[-3:]
@@ -154,7 +146,7 @@ def _running(rig) -> None:
 def _stopped_after(rig, t0: float) -> tuple[float, float]:
     """S from ``t0`` to the first NaN joint state and to the first zero effort."""
     got = rig['got']
-    assert _wait(lambda: any(s[0] > t0 and not _finite(s) for s in got), 5.0), got[-3:]
+    assert wait_until(lambda: any(s[0] > t0 and not _finite(s) for s in got), 5.0), got[-3:]
     nan_at = next(s[0] for s in got if s[0] > t0 and not _finite(s))
     zero_at = next(s[0] for s in got if s[0] > t0 and s[2] == (0.0, 0.0))
     return nan_at - t0, zero_at - t0
@@ -175,8 +167,8 @@ def test_emcy_stops_both_drives_and_is_reported(rig):
     _param('fault', 'emcy joint1 0x2310')
     t0 = time.monotonic()  # the EMCY went out before the parameter call returned
     nan_s, zero_s = _stopped_after(rig, t0 - 0.5)
-    assert _wait(lambda: any(x.get('joint1_error_code') == '0x2310' for x in rig['diag']),
-                 5.0), rig['diag'][-1:]
+    assert wait_until(lambda: any(x.get('joint1_error_code') == '0x2310' for x in rig['diag']),
+                      5.0), rig['diag'][-1:]
     d = [x for x in rig['diag'] if x.get('joint1_error_code') == '0x2310']
     assert 'EMCY 0x2310' in d[-1]['joint1_fault'] and 'reaction_emcy_ms' in d[-1], d[-1]
     print(f"EMCY -> the drive node's quick stop out {d[-1]['reaction_emcy_ms']} ms after the "
@@ -195,8 +187,8 @@ def test_heartbeat_lost_stops_the_drives(rig):
     print(f'heartbeat stopped -> joint states NaN {nan_s * 1e3:.1f} ms (consumer time '
           f'{consumer * 1e3:.0f} ms; the param round trip included)')
     assert nan_s < consumer + 1.0
-    assert _wait(lambda: any('heartbeat lost' in x.get('joint2_fault', '')
-                             for x in rig['diag']), 5.0), rig['diag'][-1:]
+    assert wait_until(lambda: any('heartbeat lost' in x.get('joint2_fault', '')
+                                  for x in rig['diag']), 5.0), rig['diag'][-1:]
 
 
 @pytest.mark.flaky(reruns=1, reruns_delay=2)
@@ -212,8 +204,8 @@ def test_stale_commands_stop_then_fresh_ones_resume(rig):
     rig['tau'] = (0.02, 0.02)
     rig['on'] = True
     t1 = time.monotonic()
-    assert _wait(lambda: any(s[0] > t1 and _finite(s) and s[2] == (0.02, 0.02)
-                             for s in rig['got']), 5.0), rig['got'][-3:]
+    assert wait_until(lambda: any(s[0] > t1 and _finite(s) and s[2] == (0.02, 0.02)
+                                  for s in rig['got']), 5.0), rig['got'][-3:]
 
 
 @pytest.mark.flaky(reruns=1, reruns_delay=2)
@@ -222,7 +214,7 @@ def test_drive_node_killed_the_drives_stop_themselves(rig):
     bus = rig['bus']
     os.kill(rig['drive'].proc.pid, signal.SIGKILL)
     rig['drive'].proc.wait(10)
-    assert _wait(lambda: len(bus.waited) >= 2, 5.0), (bus.emcy, rig['emu'].tail(6))
+    assert wait_until(lambda: len(bus.waited) >= 2, 5.0), (bus.emcy, rig['emu'].tail(6))
     timeout = load_device_file().torque_timeout
     # each drive says how long it waited for a SYNC (its own clock: the test's thread may be
     # late to read the frames on a loaded machine)

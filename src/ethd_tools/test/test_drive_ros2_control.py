@@ -19,6 +19,7 @@ import threading
 import time
 
 import numpy as np
+from proc_helpers import wait_until
 import pytest
 import rclpy
 from sensor_msgs.msg import JointState
@@ -80,18 +81,9 @@ def stand_in(tmp_path):
     rclpy.try_shutdown()
 
 
-def _wait(pred, seconds: float) -> bool:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def test_states_republished_and_efforts_forwarded_in_the_controllers_order(stand_in):
     st, drive = stand_in
-    assert _wait(lambda: len(st['states']) > 200 and len(st['commands']) > 100, 30.0), \
+    assert wait_until(lambda: len(st['states']) > 200 and len(st['commands']) > 100, 30.0), \
         f"states {len(st['states'])}, commands {len(st['commands'])}: {drive.tail(6)}"
     m = st['states'][-1]
     assert list(m.name) == list(JOINT_NAMES)
@@ -106,7 +98,7 @@ def test_states_republished_and_efforts_forwarded_in_the_controllers_order(stand
     # the commands stop: zeros, again and again, within the torque timeout and a few periods
     st['torques'] = False
     t0 = time.monotonic()
-    assert _wait(lambda: any(t > t0 and c == [0.0, 0.0] for t, c in st['commands']), 5.0)
+    assert wait_until(lambda: any(t > t0 and c == [0.0, 0.0] for t, c in st['commands']), 5.0)
     first = next(t for t, c in st['commands'] if t > t0 and c == [0.0, 0.0])
     print(f'commands stopped -> zero effort forwarded after {(first - t0) * 1e3:.1f} ms')
     time.sleep(0.3)
