@@ -46,7 +46,11 @@ def graph(tmp_path_factory):
     d0 = tmp_path_factory.mktemp('probes')
     _, d = prepare('fig12_smooth', d0, 'realtime', ['loop=true'], {}, record=False,
                    deployment='composed')
-    procs = start_graph(d, 'realtime', record=False, deployment='composed')
+    # at normal priority: at their default SCHED_FIFO the sim and the composed process leave
+    # this test's observer so little of a slow 2-core machine that it saw no push in 30 s
+    # (CI, three attempts); the bound is about the control, not the scheduling
+    procs = start_graph(d, 'realtime', env={**os.environ, 'ETHD_RT_PRIORITY': '0'},
+                        record=False, deployment='composed')
     obs = Observer('ethd_test_probes', TOPICS)
     try:
         yield procs, obs
@@ -61,7 +65,7 @@ def _force(m):
     return math.hypot(m.contact_force.x, m.contact_force.y)
 
 
-def _wait_push(obs, timeout=30.0):
+def _wait_push(obs, timeout=60.0):
     """Spin until the finger pushes on the wall with control running; index of that moment."""
     start = len(obs.got['/ethd/finger_truth'])
 
@@ -117,4 +121,5 @@ def test_a_frozen_controller_resumes_on_a_ring_deep_in_the_wall(graph):
     resumed = [s for s in obs.states()[n:] if s.status == ControllerState.STATUS_OK]
     assert resumed, 'control never resumed after the freeze'
     peak = _peak(obs, since)
+    print(f'{peak:.2f} N on the finger at most after the freeze')
     assert peak <= FINGER_BOUND, f'{peak:.1f} N on the finger when control resumed'
