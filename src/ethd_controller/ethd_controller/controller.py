@@ -67,7 +67,13 @@ from ethd_controller.radius_estimate import (
     RadiusGate,
     RadiusState,
 )
-from ethd_controller.timing_guard import GuardVerdict, Inertias, TimingGuard, loop_delay_bound
+from ethd_controller.timing_guard import (
+    GuardVerdict,
+    Inertias,
+    TimingGuard,
+    loop_delay_bound,
+    unseen_delay_weight,
+)
 from ethd_device.device import (
     CONTROL_RATE,
     FINGER_MARGIN,
@@ -365,6 +371,7 @@ class Controller:
                                            p.passivity_damping_max)
         self._guard = TimingGuard(self._delay_bound(p), p.dt, p.timing_window,
                                   p.timing_recover, p.torque_ramp)
+        self._guard.unseen_weight = unseen_delay_weight(type(self._law).wall_on_ring)
         # (sample time, torque) of the recent commands: which one the drive applied tells the
         # whole loop's delay (:meth:`applied_age`)
         self._sent: deque[tuple[float, tuple[float, float]]] = deque(maxlen=SENT_HISTORY)
@@ -441,6 +448,7 @@ class Controller:
                                  new.passivity_damping_max)
         self._guard.configure(self._delay_bound(new), new.timing_window, new.timing_recover,
                               new.torque_ramp)
+        self._guard.unseen_weight = unseen_delay_weight(type(law).wall_on_ring)
 
     def _zero(self, status: int, reason: str, ring: tuple[float, float],
               finger: tuple[float, float]) -> ControlOutput:

@@ -61,6 +61,31 @@ from ethd_device.five_bar import ik, jacobian
 HYSTERESIS = 0.8
 #: s, a latency sample is clamped to this (a missing input is infinitely old)
 LATENCY_CAP = 1.0
+#: weight of the loop delay the drive's report shows beyond the model (the inputs' ages), for
+#: a wall rendered to the finger's avatar (the switch law): 2.2, measured (see
+#: :func:`unseen_delay_weight`); 1 for a wall on the ring's avatar (the smooth law)
+UNSEEN_DELAY_WEIGHT = 2.2
+
+
+def unseen_delay_weight(wall_on_ring: bool) -> float:
+    """
+    How much the delay that only the drive's report shows counts, per kind of law.
+
+    The guard cannot tell a late torque from a late joint state that its drive stamped when it
+    sent it: both show as the same age of the applied command, and neither in the inputs'
+    ages. They do not cost the same. A late joint state also places the finger wrongly: the
+    estimator puts the fresh ring-relative scan on a ring pose that old, off by the ring's
+    speed times the delay, and a wall rendered to the finger's avatar (the switch law) pushes
+    on that error. Measured headless on fig09_switch (``delay.sensing`` 5-20 ms), that loop
+    needed about 2.2 times the gain scheduling a torque delay of the same length needs (a
+    weight of 1 limit-cycled at 50-82 N on the finger, 2.2 stayed within 4.6 N); the smooth
+    law's wall acts on the ring's avatar, from the encoders alone, and held within its bound at
+    weight 1. So the unseen part counts 2.2 times for the switch law, as if it were on the
+    sensing path, and once for the smooth law.
+
+    :param wall_on_ring: the law renders its wall on the ring's avatar.
+    """
+    return 1.0 if wall_on_ring else UNSEEN_DELAY_WEIGHT
 
 
 def delay_margin(stiffness: float, damping: float, inertia: float) -> float:
@@ -152,6 +177,8 @@ class TimingGuard:
         self._good_for = 0.0   # s below the hysteresis level while tripped
         self._ramp_t = ramp    # s into the ramp (>= ramp: full torque)
         self._resuming = False  # the ramp running is a resume's (the torque was zero)
+        #: how much the delay only the drive's report shows counts (:func:`unseen_delay_weight`)
+        self.unseen_weight = 1.0
 
     def configure(self, bound: float, window: float, recover: float, ramp: float) -> None:
         """New limits (a parameter change); the averages and the state are kept."""
@@ -238,7 +265,9 @@ class TimingGuard:
             # the interval that just ended: the previous tick's command, aging by the period
             age = self._last_latency + 0.5 * period
             if applied_age == applied_age:  # the drive's report: the whole loop, measured
-                age = max(age, min(applied_age, LATENCY_CAP) - 0.5 * self.nominal)
+                echo = min(applied_age, LATENCY_CAP) - 0.5 * self.nominal
+                if echo > age:  # the part the model does not see, weighted
+                    age = echo + (self.unseen_weight - 1.0) * (echo - age)
             self._age += a * (age - self._age)
             # the schedule's measure: up at once with a late command, down over window / 5
             sample = age + self.nominal

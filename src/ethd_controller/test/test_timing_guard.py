@@ -16,9 +16,11 @@ from ethd_controller.controller import (
 from ethd_controller.timing_guard import (
     HYSTERESIS,
     Inertias,
+    UNSEEN_DELAY_WEIGHT,
     TimingGuard,
     delay_margin,
     loop_delay_bound,
+    unseen_delay_weight,
 )
 from ethd_device.device import OPERATOR_DAMPING, OPERATOR_MASS, WORKSPACE_CENTRE, DeviceParams
 from ethd_device.five_bar import fk, ik
@@ -241,3 +243,32 @@ def test_a_resume_ramp_is_not_skipped_when_the_gains_stop_being_scheduled():
     assert scales == pytest.approx([0.02, 0.03, 0.04, 0.05, 0.06])
     # scheduled through a trip, the resume's ramp goes on from where it stood
     assert g.scheduled_scale(T) == pytest.approx(0.07)
+
+
+def test_the_delay_only_the_drive_reports_counts_weighted():
+    # the inputs are fresh (latency 0) but the drive applied a command 10 ms old: the part the
+    # model does not see (10 ms - one period) counts once at weight 1, 2.2 times for the
+    # switch law's wall on the finger's avatar
+    seen, echo = 0.5 * T, 0.010 - 0.5 * T  # the command's age: model, and by the report
+    for weight in (1.0, UNSEEN_DELAY_WEIGHT):
+        g = TimingGuard(1.0, T, window=0.05)
+        g.unseen_weight = weight
+        for _ in range(2000):
+            v = g.update(T, 0.0, applied_age=0.010)
+        assert v.delay == pytest.approx(seen + weight * (echo - seen) + T, rel=1e-6)
+    assert UNSEEN_DELAY_WEIGHT == 2.2
+    assert unseen_delay_weight(wall_on_ring=True) == 1.0
+    assert unseen_delay_weight(wall_on_ring=False) == UNSEEN_DELAY_WEIGHT
+    # no delay anywhere: the report says one period, the model as much; nothing is added
+    g = TimingGuard(1.0, T)
+    g.unseen_weight = UNSEEN_DELAY_WEIGHT
+    assert g.update(T, 0.0, applied_age=T).delay == pytest.approx(1.5 * T)
+
+
+def test_each_law_gets_its_weight_and_a_mode_change_switches_it():
+    c = Controller(ControllerParams(mode='switch'))
+    assert c._guard.unseen_weight == UNSEEN_DELAY_WEIGHT
+    c.set_params(mode='smooth')
+    assert c._guard.unseen_weight == 1.0
+    c.set_params(mode='switch')
+    assert c._guard.unseen_weight == UNSEEN_DELAY_WEIGHT
