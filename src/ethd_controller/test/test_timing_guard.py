@@ -15,8 +15,8 @@ from ethd_controller.controller import (
 )
 from ethd_controller.timing_guard import (
     HYSTERESIS,
-    Inertias,
     UNSEEN_DELAY_WEIGHT,
+    Inertias,
     TimingGuard,
     delay_margin,
     loop_delay_bound,

@@ -101,6 +101,24 @@ def ring_position(geom: FiveBarGeometry, q: Sequence[float]) -> tuple[float, flo
         return (math.nan, math.nan)
 
 
+def ring_position_at(geom: FiveBarGeometry, q: Sequence[float], dq: Sequence[float],
+                     ahead: float) -> tuple[float, float]:
+    """
+    The ring centre ``ahead`` s after a joint-state reading, at its joint velocities.
+
+    Forward kinematics of ``q + dq * ahead`` (the joints moving at constant speed: exact for
+    that motion, off by half the joint acceleration times ``ahead`` squared otherwise). With
+    ``ahead`` 0, or velocities missing or not finite, the reading's own pose
+    (:func:`ring_position`).
+
+    :param ahead: s from the reading's stamp to the time wanted (negative: before it).
+    """
+    if ahead == 0.0 or len(dq) < 2 or not (math.isfinite(dq[0]) and math.isfinite(dq[1])) \
+            or len(q) < 2 or not math.isfinite(ahead):
+        return ring_position(geom, q)
+    return ring_position(geom, (q[0] + dq[0] * ahead, q[1] + dq[1] * ahead))
+
+
 def jacobian(geom: FiveBarGeometry, q1: float, q2: float,
              p: tuple[float, float] | None = None) -> tuple[float, float, float, float]:
     """

@@ -7,7 +7,14 @@ import pytest
 
 from ethd_device.device import WORKSPACE_CENTRE, DeviceParams, apparent_mass, mass_matrix
 from ethd_device.errors import KinematicsError
-from ethd_device.five_bar import FiveBarGeometry, cartesian_stiffness, fk, ik, jacobian
+from ethd_device.five_bar import (
+    FiveBarGeometry,
+    cartesian_stiffness,
+    fk,
+    ik,
+    jacobian,
+    ring_position_at,
+)
 
 GEOM = FiveBarGeometry()
 
@@ -121,3 +128,22 @@ def test_fk_jacobian_is_its_reference_bit_for_bit():
         assert fk_jacobian(geom, q1, q2) == want
         checked += 1
     assert checked > 10000
+
+
+def test_ring_position_at_carries_a_reading_at_its_joint_velocities():
+    # the ring moving along x at 0.45 m/s (the paper's peak speed) through the workspace centre
+    x0, y0, v = 0.0, 0.42, 0.45
+    q0 = ik(GEOM, x0, y0)
+    jac = np.array(jacobian(GEOM, *q0)).reshape(2, 2)
+    dq = np.linalg.solve(jac, [v, 0.0])
+    for ahead in (0.001, 0.01, -0.01):
+        x, y = ring_position_at(GEOM, q0, dq, ahead)
+        assert x == pytest.approx(fk(GEOM, q0[0] + dq[0] * ahead, q0[1] + dq[1] * ahead)[0])
+        # against the straight line the ring really takes: second order in ahead (10 ms:
+        # 4.5 mm of travel, under 0.1 mm off), where the reading's own pose is 4.5 mm off
+        assert math.hypot(x - (x0 + v * ahead), y - y0) < 0.1e-3 * (ahead / 0.01) ** 2 + 1e-9
+    # no time apart, or no usable velocity: the reading's own pose
+    assert ring_position_at(GEOM, q0, dq, 0.0) == fk(GEOM, *q0)
+    assert ring_position_at(GEOM, q0, (math.nan, math.nan), 0.01) == fk(GEOM, *q0)
+    assert ring_position_at(GEOM, q0, (), 0.01) == fk(GEOM, *q0)
+    assert all(math.isnan(c) for c in ring_position_at(GEOM, (math.nan, 0.0), dq, 0.01))

@@ -12,7 +12,9 @@ tick (:func:`ethd_estimator.estimator.finger_at`): only the sim and the controll
 messages at 1 kHz (relative names: ``/ethd/...`` in the root namespace).
 
 Real time: a scan is fused as it comes, with the ring pose of the newest joint state at or
-before its sampling. Lockstep: a scan waits for the joint state of its sampling step (looked
+before its sampling, carried to the sampling at its joint velocities (late joint states, e.g.
+through a relay, would otherwise misplace the finger by the ring's speed times their delay).
+Lockstep: a scan waits for the joint state of its sampling step (looked
 for again every millisecond, at most ``lockstep_timeout`` s of wall time; then the newest
 before it is used), so that the state is the headless runner's exactly
 (:mod:`ethd_device.step_inputs`).
@@ -32,7 +34,7 @@ from sensor_msgs.msg import JointState
 
 from ethd_device.device import CONTROL_RATE, DeviceParams
 from ethd_device.errors import ConfigError
-from ethd_device.five_bar import ring_position
+from ethd_device.five_bar import ring_position_at
 from ethd_device.joints import by_name
 from ethd_device.ring_sensors import latency_ticks
 from ethd_estimator.estimator import (
@@ -104,10 +106,25 @@ def _config(v: dict) -> EstimatorConfig:
         raise ConfigError(str(exc)) from None
 
 
-def valid_joints(msg: Any) -> tuple[float, float] | None:
-    """The two joint angles of a JointState, by name; None when absent, refused or not finite."""
-    q = by_name(msg.name, msg.position).position
-    return q if all(math.isfinite(v) for v in q) else None
+#: s, the farthest a joint state is carried (at its velocities) to a scan's sampling; an older
+#: one is used as it is (the controller's timing guard sees its age)
+RING_AHEAD_MAX = 0.05
+
+
+def ring_at(geometry: Any, msg: Any, ahead: float) -> tuple[float, float] | None:
+    """
+    The ring centre ``ahead`` s after a JointState's stamp; None when its angles are not valid.
+
+    The scan is fused with the ring pose at its own sampling: a joint state stamped before it
+    (the joint states come late, e.g. through a relay) is carried there at its velocities
+    (:func:`~ethd_device.five_bar.ring_position_at`), up to :data:`RING_AHEAD_MAX`.
+    """
+    j = by_name(msg.name, msg.position, msg.velocity)
+    if not all(math.isfinite(v) for v in j.position):
+        return None
+    if not abs(ahead) <= RING_AHEAD_MAX:
+        ahead = 0.0
+    return ring_position_at(geometry, j.position, j.velocity, ahead)
 
 
 class EstimatorNode(Node):
@@ -203,18 +220,26 @@ class EstimatorNode(Node):
         return bool(self._joints) and self._joints[-1][0] >= stamp
 
     def _ring_at_stamp(self, stamp: int) -> tuple[float, float]:
-        """Ring pose from the newest valid joint state at or before ``stamp`` (else the oldest)."""
+        """
+        Ring pose at ``stamp`` from the newest valid joint state at or before it (else the oldest).
+
+        Carried from that joint state's stamp to ``stamp`` at its joint velocities
+        (:func:`ring_at`): nothing changes when it is the scan's own step (lockstep, and real
+        time with the joint states on time), and a ring pose of late joint states does not
+        misplace the finger by the ring's speed times their delay.
+        """
         joints = self._joints
         i = len(joints) - 1
         while i > 0 and joints[i][0] > stamp:  # by the stamps alone: one message decoded
             i -= 1
         for j in [*range(i, -1, -1), *range(i + 1, len(joints))]:
             try:
-                q = valid_joints(self.joints.decode(joints[j][1]))
+                ring = ring_at(self.geometry, self.joints.decode(joints[j][1]),
+                               (stamp - joints[j][0]) * 1e-9)
             except Exception:  # noqa: BLE001 - rosbags raises several types for bad CDR
-                q = None
-            if q is not None:
-                return ring_position(self.geometry, q)
+                ring = None
+            if ring is not None:
+                return ring
         return (math.nan, math.nan)
 
     # --- the state, per scan ------------------------------------------------------------------
