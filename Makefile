@@ -32,6 +32,9 @@ run-2d: setup
 NO_GRAPH_TESTS := test_bags.py test_docs.py test_experiments.py test_rerun.py test_safety.py \
   test_sample_bags.py test_setup.py test_soak_faults.py test_structure.py
 
+# pytest-xdist workers of the one process (unit tests, headless runs: no timing in them)
+TEST_WORKERS ?= 2
+
 # the docs first (a broken link or a reference to a removed parameter fails; test_docs.py reads
 # that site), the four paper runs headless (read by every file that needs them), the packages'
 # tests and the files above, then each graph test file in a pytest process of its own: its own
@@ -41,7 +44,7 @@ test: setup docs
 	@$(ENV) ruff check . && runs=$$(mktemp -d) && \
 	python -m ethd_tools.cli experiment --headless --all --out "$$runs" > /dev/null && \
 	export ETHD_TEST_PAPER_RUNS="$$runs" ETHD_TEST_SITE="$(abspath $(SITE))" && fail=0 && \
-	{ python -m pytest -q $(filter-out src/ethd_tools/test,$(wildcard src/*/test)) \
+	{ python -m pytest -q -n $(TEST_WORKERS) $(filter-out src/ethd_tools/test,$(wildcard src/*/test)) \
 	  $(addprefix src/ethd_tools/test/,$(NO_GRAPH_TESTS)) || fail=1; } && \
 	for f in src/ethd_tools/test/test_*.py; do \
 	  case " $(NO_GRAPH_TESTS) " in *" $${f##*/} "*) continue;; esac; \
