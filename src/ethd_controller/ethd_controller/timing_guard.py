@@ -81,7 +81,8 @@ def unseen_delay_weight(wall_on_ring: bool) -> float:
     weight of 1 limit-cycled at 50-82 N on the finger, 2.2 stayed within 4.6 N); the smooth
     law's wall acts on the ring's avatar, from the encoders alone, and held within its bound at
     weight 1. So the unseen part counts 2.2 times for the switch law, as if it were on the
-    sensing path, and once for the smooth law.
+    sensing path, and once for the smooth law. It is not enough everywhere: fig10 (finger
+    radius over-estimated) still limit-cycles from 3 ms (``docs/limits.md``).
 
     :param wall_on_ring: the law renders its wall on the ring's avatar.
     """
