@@ -202,16 +202,21 @@ def _pair(value: Any, key: str, rng: str) -> tuple[float, float]:
             float(_number(value[1], f'{key}[1]', rng)))
 
 
+def _known_keys(mapping: dict[str, Any], allowed: set[str], what: str) -> None:
+    """Refuse the keys of ``mapping`` not in ``allowed``, naming ``what`` holds them."""
+    unknown = sorted(set(mapping) - allowed)
+    if unknown:
+        raise ConfigError(f"{what}: unknown key(s) {', '.join(map(str, unknown))} "
+                          f"(known: {', '.join(sorted(allowed))})")
+
+
 def _section(data: dict[str, Any], key: str, allowed: set[str], where: str) -> dict[str, Any]:
     sec = data.get(key, {})
     if sec is None:
         sec = {}
     if not isinstance(sec, dict):
         raise ConfigError(f'{where}{key}: expected a mapping, got {sec!r}')
-    unknown = sorted(set(sec) - allowed)
-    if unknown:
-        raise ConfigError(f"{where}{key}: unknown key(s) {', '.join(map(str, unknown))} "
-                          f"(known: {', '.join(sorted(allowed))})")
+    _known_keys(sec, allowed, f'{where}{key}')
     return sec
 
 
@@ -275,10 +280,7 @@ def device_from_dict(data: Any, path: Path | None = None) -> DeviceFile:
     """
     if not isinstance(data, dict):
         raise ConfigError(f'device file: expected a mapping, got {type(data).__name__}')
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise ConfigError(f"device file: unknown key(s) {', '.join(map(str, unknown))} "
-                          f"(known: {', '.join(sorted(_TOP_KEYS))})")
+    _known_keys(data, _TOP_KEYS, 'device file')
     bus = _section(data, 'bus', {'interface', 'channel', 'port', 'bitrate'}, '')
     interface = bus.get('interface', LOOPBACK)
     channel = bus.get('channel', '239.74.163.2' if interface == LOOPBACK else None)
