@@ -91,6 +91,7 @@ def recorder_options(d: Path, timing: str, storage: str = 'mcap',
     # of a core at 1 kHz x 7 topics, measured: the loop then misses periods on 2 cores)
     return ['-o', str(d / 'bag'), '--storage', storage, '--scenario', str(d / 'scenario.yaml'),
             '--stamps', 'header' if timing == 'lockstep' else 'receive',
+            '--reliability', 'reliable' if timing == 'lockstep' else 'best_effort',
             '--executor', 'events', '--max-duration', str(split), '--wait-topics', *wait]
 
 

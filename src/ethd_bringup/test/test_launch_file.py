@@ -86,6 +86,8 @@ def test_each_combination_starts_what_ethd_up_starts(launch_file, tmp_path, timi
             assert str(d / 'bag') in cmd and str(d / 'scenario.yaml') in cmd
             assert cmd[cmd.index('--stamps') + 1] == (
                 'header' if timing == 'lockstep' else 'receive')
+            assert cmd[cmd.index('--reliability') + 1] == (
+                'reliable' if timing == 'lockstep' else 'best_effort')
             assert ('--nice' in cmd) == (timing == 'realtime')
         else:
             assert node.parameters == [str(d / 'params.yaml')]

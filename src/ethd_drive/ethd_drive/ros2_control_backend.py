@@ -29,6 +29,7 @@ import math
 import time
 from typing import Any
 
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -71,7 +72,10 @@ class Ros2ControlBackend:
                               f"{list(self.hw)}, in the controller's order")
         self.index = [self.hw.index(n) for n in order]  # command slot -> device joint
         topic = f"/{params['controller'].strip('/')}/commands"
-        self.pub = node.create_publisher(Float64MultiArray, topic, stream_qos(False, True))
+        # reliable: the forward_command_controller subscribes with the system default QoS
+        # (reliable), which a best-effort writer would not match
+        self.pub = node.create_publisher(Float64MultiArray, topic, QoSProfile(
+            depth=10, reliability=ReliabilityPolicy.RELIABLE))
         self.sent = (0.0, 0.0)
         self.q = (math.nan, math.nan)
         self.samples = 0

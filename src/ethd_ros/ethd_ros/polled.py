@@ -24,7 +24,7 @@ from typing import Any
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
-from ethd_bag.typestore import typestore
+from ethd_bag.typestore import typestore, warm
 from ethd_ros.wire import type_name
 
 _LE = struct.Struct('<iI')
@@ -58,6 +58,7 @@ class PolledSubscription:
         self.node = node
         self.rcl_type = rcl_type
         self.name = type_name(rcl_type)
+        warm(self.name)
         with node.handle:
             self.handle = _rclpy.Subscription(node.handle, rcl_type, topic,
                                               qos.get_c_qos_profile())

@@ -28,7 +28,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
-from ethd_bag.typestore import typestore
+from ethd_bag.typestore import typestore, warm
 from ethd_ros.qos import stream_qos
 from ethd_ros.throttle import Throttled
 
@@ -119,10 +119,17 @@ class LocalSubscription:
 class WirePublisher:
     """A publisher of rosbags messages, sent as CDR bytes."""
 
-    def __init__(self, node: Node, rcl_type: type, topic: str, lockstep: bool) -> None:
-        """Create the rclpy publisher of ``rcl_type`` on ``topic`` (a data stream's QoS)."""
-        self.pub = node.create_publisher(rcl_type, topic, stream_qos(lockstep, writer=True))
+    def __init__(self, node: Node, rcl_type: type, topic: str, lockstep: bool,
+                 qos: QoSProfile | None = None) -> None:
+        """
+        Create the rclpy publisher of ``rcl_type`` on ``topic``.
+
+        :param qos: default: a data stream's writer QoS in this timing (``stream_qos``).
+        """
+        self.pub = node.create_publisher(rcl_type, topic,
+                                         qos or stream_qos(lockstep, writer=True))
         self.name = type_name(rcl_type)
+        warm(self.name)
         self._serialize = typestore().serialize_cdr
         self._local: list[Callable[[Any], None]] = []
         if _BUS is not None:
@@ -184,6 +191,7 @@ def subscribe(node: Node, rcl_type: type, topic: str, callback: Callable[[Any], 
 def _subscribe_raw(node: Node, rcl_type: type, topic: str, callback: Callable[[Any], None],
                    qos: QoSProfile) -> Subscription:
     name = type_name(rcl_type)
+    warm(name)
     deserialize = typestore().deserialize_cdr
     warn = Throttled(node.get_logger().warning, 1.0)
 

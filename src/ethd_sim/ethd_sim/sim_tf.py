@@ -5,8 +5,8 @@ The ring's position is the forward kinematics (``ethd_device.five_bar.fk``) of t
 angles the sim publishes on ``joint_states``: what a node on the real device would compute.
 ``/tf`` is absolute, by ROS convention; the frames are ``base`` and ``ring``, as the markers' and
 the scans' (not prefixed with the namespace: for two graphs in one domain, remap ``/tf`` of
-each, e.g. ``-r /tf:=/left/tf``). Sent over the raw-CDR path (``ethd_ros.wire``), stamped like
-the joint states of the same step.
+each, e.g. ``-r /tf:=/left/tf``). Sent over the raw-CDR path (``ethd_ros.wire``) with tf2's
+QoS (reliable, depth 100), stamped like the joint states of the same step.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from __future__ import annotations
 from rclpy.node import Node
 
 from ethd_device.five_bar import FiveBarGeometry, fk
+from ethd_ros.qos import tf_qos
 from ethd_ros.wire import M, WirePublisher, header, msg_class
 from tf2_msgs.msg import TFMessage
 
@@ -34,7 +35,8 @@ class RingTf:
         """
         self.geometry = geometry
         self.every = max(1, int(round(1.0 / (rate * dt)))) if rate > 0 else 0
-        self.pub = WirePublisher(node, TFMessage, TF_TOPIC, lockstep) if self.every else None
+        self.pub = (WirePublisher(node, TFMessage, TF_TOPIC, lockstep, tf_qos())
+                    if self.every else None)
         self._cls = msg_class('tf2_msgs/msg/TFMessage')
 
     def maybe_publish(self, k: int, stamp_ns: int, q: tuple[float, float]) -> None:

@@ -116,6 +116,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                     help='bag time of a message: the time DDS received it (like ros2 bag) or '
                          'its header stamp (lockstep runs: sim time; a type without a header '
                          'gets the newest header stamp seen)')
+    ap.add_argument('--reliability', choices=('best_effort', 'reliable'), default='best_effort',
+                    help='QoS of the subscriptions. best_effort (default) matches every writer, '
+                         'reliable ones included (the real-time streams are best effort); '
+                         'reliable: retransmitted losses, but only reliable writers match '
+                         '(lockstep runs: every step in the bag)')
     ap.add_argument('--scenario', metavar='YAML',
                     help="store this scenario file in the bag's custom data (ethd.scenario)")
     ap.add_argument('--wait-topics', nargs='+', default=[], metavar='TOPIC',
@@ -154,7 +159,8 @@ class Recorder:
         self.wait_topics = [resolve(t, ns) for t in args.wait_topics]
         self.bag = SplitBagWriter(args.output, typestore(), args.storage, args.max_duration,
                                   args.max_size, custom)
-        self.qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self.qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE
+                              if args.reliability == 'reliable' else ReliabilityPolicy.BEST_EFFORT)
         self.stats: dict[str, TopicStats] = {}
         self.explicit = [resolve(t, ns) for t in args.topics or []]
         self.last_msg_wall = time.monotonic()

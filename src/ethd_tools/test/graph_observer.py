@@ -31,13 +31,16 @@ def stamp(msg):
 class Observer:
     """A node in the test process recording (stamp, message) per topic."""
 
-    def __init__(self, name, topics=tuple(TOPICS)):
+    def __init__(self, name, topics=tuple(TOPICS), reliable=False):
+        """reliable: for a lockstep graph (its writers are reliable; nothing may be lost)."""
         self.node = rclpy.create_node(name)
         # the nodes' own executor: the default one falls behind a fast lockstep graph
         self.executor = make_executor()
         self.executor.add_node(self.node)
         self.got = {t: [] for t in topics}
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        # best effort by default: matches any writer (the real-time streams' are best effort)
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE if reliable
+                         else ReliabilityPolicy.BEST_EFFORT)
         for topic in topics:
             cls = TOPICS[topic][0]
             self.node.create_subscription(cls, topic, self._cb(topic), qos)

@@ -22,6 +22,7 @@ import numpy as np
 from proc_helpers import wait_until
 import pytest
 import rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -46,7 +47,9 @@ def stand_in(tmp_path):
                              10)
     subscribe(node, JointState, 'joint_states', lambda m: st['states'].append(m),
               stream_qos())
-    hw = WirePublisher(node, JointState, '/joint_state_broadcaster/joint_states', False)
+    # as the joint_state_broadcaster publishes: reliable (the system default QoS)
+    hw = WirePublisher(node, JointState, '/joint_state_broadcaster/joint_states', False,
+                       QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     tau = WirePublisher(node, JointState, 'ethd/joint_torques', False)
 
     def broadcast() -> None:

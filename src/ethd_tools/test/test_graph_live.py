@@ -37,7 +37,7 @@ def lockstep_graph(ros, tmp_path):
     quick = {n: {'lockstep_timeout': 0.5} for n in ('ethd_estimator', 'ethd_controller')}
     _, d = prepare('fig12_smooth', tmp_path, 'lockstep', ['duration=120'], quick, record=False)
     procs = start_graph(d, 'lockstep', record=False)
-    obs = Observer('ethd_test_lockstep')
+    obs = Observer('ethd_test_lockstep', reliable=True)
     yield procs, obs
     obs.close()
     stop_all(procs)

@@ -65,7 +65,7 @@ def live(tmp_path, request):
     ex.add_node(node)
     truth = []
     node.create_subscription(FingerTruth, '/ethd/finger_truth', truth.append,
-                             QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+                             QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT))
     # the same environment (ROS domain, localhost discovery) as this process
     cmd = (f'cd {ROOT} && exec {sys.executable} -m ethd_tools.cli teleop {extra} '
            f'2>{tmp_path / "teleop.err"}')
