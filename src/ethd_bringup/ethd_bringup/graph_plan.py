@@ -72,8 +72,8 @@ class GraphProcess:
         """
         if self.priority is True and PRIORITY_ENV not in base:
             return {PRIORITY_ENV: str(REALTIME_PRIORITY)}
-        if self.priority is False and base.get(PRIORITY_ENV, '0') not in ('', '0'):
-            return {PRIORITY_ENV: '0'}
+        if self.priority is False and base.get(PRIORITY_ENV) != '0':
+            return {PRIORITY_ENV: '0'}  # also over the node's own default (loop_priority)
         return {}
 
 
@@ -120,8 +120,8 @@ def graph_processes(d: Path, timing: str, storage: str = 'mcap', record: bool = 
     composed, the two processes of the loop (the composed nodes and the sim) ask for SCHED_FIFO
     and a graph node in a process of its own (``own``) runs at normal priority: a third
     SCHED_FIFO process on two cores starves the others' DDS threads. Separate: no priority
-    is set; the sim and the controller ask for it themselves in real time
-    (``loop_priority``), the three other nodes run at normal priority.
+    is set; the nodes ask for it themselves in real time (``loop_priority``: the sim and the
+    controller SCHED_FIFO 20, the ring driver, the estimator and the virtual environment 10).
 
     :param drive: ``topics``: the sim last; ``canopen``: in its place the drive node
         (``ethd_drive drive``) and the emulated drives (``ethd_drive emulated_drives``), last.

@@ -16,9 +16,11 @@ def test_composed_real_time_priorities():
     for loop in ('composed', 'sim'):  # SCHED_FIFO unless the environment names a priority
         assert procs[loop].env_additions({}) == {PRIORITY_ENV: '20'}
         assert procs[loop].env_additions({PRIORITY_ENV: '5'}) == {}
-    # a node in its own process runs at normal priority, whatever the environment says
+    # a node in its own process runs at normal priority, whatever the environment or the node's
+    # own default (the estimator's SENSING_PRIORITY) says
     assert procs['estimator'].env_additions({PRIORITY_ENV: '20'}) == {PRIORITY_ENV: '0'}
-    assert procs['estimator'].env_additions({}) == {}
+    assert procs['estimator'].env_additions({}) == {PRIORITY_ENV: '0'}
+    assert procs['estimator'].env_additions({PRIORITY_ENV: '0'}) == {}
     assert procs['record'].env_additions({}) == {}
 
 
@@ -34,7 +36,8 @@ def test_command_lines():
     root = graph_processes(D, 'realtime', deployment='separate')
     assert '--ros-args' not in root[0].command_args()  # the recorder: no ROS argument
     assert root[0].arguments[:2] == ('--nice', '5')
-    assert all(p.env_additions({}) == {} for p in root)  # separate: no SCHED_FIFO
+    # separate: no priority set from outside (the nodes ask for their own in real time)
+    assert all(p.env_additions({}) == {} for p in root)
 
 
 def test_drive_canopen_takes_the_sims_place():

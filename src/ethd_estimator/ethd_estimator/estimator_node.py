@@ -47,7 +47,7 @@ from ethd_estimator.estimator import (
     finger_at,
 )
 from ethd_msgs.msg import FingerState, ProximityScan
-from ethd_ros.node_main import run_node
+from ethd_ros.node_main import SENSING_PRIORITY, run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.polled import PolledSubscription, cdr_stamp
 from ethd_ros.qos import stream_qos
@@ -137,6 +137,7 @@ class EstimatorNode(Node):
         self.est = FingerEstimator(_config(p.values))
         self.geometry = DeviceParams().geometry
         self.lockstep = p['timing'] == 'lockstep'
+        self.loop_priority = 0 if self.lockstep else SENSING_PRIORITY
         self.pub = WirePublisher(self, FingerState, 'ethd/finger', self.lockstep)
         self.seq = 0
         self.bad_scans = 0

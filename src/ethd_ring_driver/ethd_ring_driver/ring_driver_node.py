@@ -22,7 +22,7 @@ from ethd_device.device import CONTROL_RATE, RING_RADIUS, SENSOR_COUNT, SENSOR_R
 from ethd_device.ring_sensors import RingSensors
 from ethd_msgs.msg import ProximityScan
 from ethd_ring_driver.backend import BACKENDS, RingBackend, backend_class, backend_params
-from ethd_ros.node_main import run_node
+from ethd_ros.node_main import SENSING_PRIORITY, run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.ready import ReadyAnnouncer
 from ethd_ros.ticks import timing_params
@@ -62,6 +62,7 @@ class RingDriverNode(Node):
         super().__init__('ethd_ring_driver')
         self.params = p = NodeParams(self, node_params())
         self.lockstep = p['timing'] == 'lockstep'
+        self.loop_priority = 0 if self.lockstep else SENSING_PRIORITY
         sensors = RingSensors(ring_radius=p['ring_radius'], count=p['sensor_count'])
         self.angles = np.asarray(sensors.angles, dtype=float)
         self.pub = WirePublisher(self, ProximityScan, 'ethd/proximity', self.lockstep)

@@ -8,8 +8,12 @@ The shared ``main`` of the ETHD nodes: executor, scheduling, clean start-up erro
 - Scheduling: ``ETHD_RT_PRIORITY`` > 0 asks for SCHED_FIFO at that priority for every thread
   of the process (the middleware's receive threads too: a loop thread at FIFO priority waiting
   for a message a normal-priority thread delivers would wait behind every other process), 0 for
-  none; unset, the nodes' own :attr:`loop_priority` holds (the sim and the controller in real
-  time: :data:`LOOP_PRIORITY`, as ros2_control's controller manager asks for its loop).
+  none; unset, the nodes' own :attr:`loop_priority` holds: in real time the sim and the
+  controller ask for :data:`LOOP_PRIORITY` (as ros2_control's controller manager asks for its
+  loop), the ring driver, the estimator and the virtual environment for
+  :data:`SENSING_PRIORITY`, below it (measured beside two busy processes at normal priority,
+  separate deployment: 87.4 % OK ticks with the sensing nodes at normal priority, 99.95 % at
+  SCHED_FIFO 10).
   ``ETHD_CPUS`` (e.g. ``1`` or ``0,1``) asks for a CPU affinity. A refusal (no right to real-time
   scheduling) is logged, never fatal. The garbage
   collector's start-up objects are frozen (``gc.freeze``) so that collections during the loop
@@ -45,6 +49,10 @@ PRIORITY_ENV = 'ETHD_RT_PRIORITY'
 #: SCHED_FIFO priority the haptic loop's two processes (the drive, the controller) ask for in
 #: real time unless ``ETHD_RT_PRIORITY`` says otherwise.
 LOOP_PRIORITY = 20
+#: SCHED_FIFO priority the sensing chain's nodes (the ring driver, the estimator, the virtual
+#: environment) ask for in real time: below the loop's, above every normal process (a recorder,
+#: a desktop's work), which would otherwise hold the finger state back for tens of ms.
+SENSING_PRIORITY = 10
 #: Environment variable: comma-separated CPUs the process may run on; unset: all.
 CPUS_ENV = 'ETHD_CPUS'
 #: s, the interpreter's thread switch interval (Python's default, 5 ms, is five periods).

@@ -32,7 +32,7 @@ from visualization_msgs.msg import MarkerArray
 from ethd_device.device import RING_RADIUS
 from ethd_device.paths import package_data
 from ethd_msgs.msg import ContactState, ControllerState, FingerState
-from ethd_ros.node_main import run_node
+from ethd_ros.node_main import SENSING_PRIORITY, run_node
 from ethd_ros.params import NodeParams, Param
 from ethd_ros.polled import PolledSubscription, cdr_stamp
 from ethd_ros.qos import marker_qos, stream_qos
@@ -87,6 +87,7 @@ class VirtualEnvNode(Node):
         self.params = p = NodeParams(self, PARAMS, validate=self._check, apply=self._apply)
         self.scene = self._scene_cache.pop(p['scene_file'], None) or _load(p['scene_file'])
         self.lockstep = p['timing'] == 'lockstep'
+        self.loop_priority = 0 if self.lockstep else SENSING_PRIORITY
         qos = stream_qos(self.lockstep)
         self.pub = WirePublisher(self, ContactState, 'ethd/contact', self.lockstep)
         subscribe(self, FingerState, 'ethd/finger', self._on_finger, qos)
