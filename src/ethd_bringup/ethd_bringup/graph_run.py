@@ -133,12 +133,14 @@ def prepare_up(name: str, out: Path, timing: str, overrides: list[str] | None = 
 
 def normal_priority(env: dict[str, str]) -> dict[str, str]:
     """
-    ``env`` without the real-time priority: the environment of a node in its own process.
+    ``env`` with normal priority (``ETHD_RT_PRIORITY=0``): the environment of a node in its own
+    process beside the composed one.
 
     In the composed real-time graph a node of its own runs at normal priority: a third
-    SCHED_FIFO process on two cores starves the others' DDS threads.
+    SCHED_FIFO process on two cores starves the others' DDS threads. ``0`` also overrides the
+    node's own default (the sensing nodes ask for SCHED_FIFO 10 in real time).
     """
-    return {k: v for k, v in env.items() if k != PRIORITY_ENV}
+    return {**env, PRIORITY_ENV: '0'}
 
 
 def start_graph(d: Path, timing: str, storage: str = 'mcap', record: bool = True,
