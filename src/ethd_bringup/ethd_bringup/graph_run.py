@@ -133,12 +133,11 @@ def prepare_up(name: str, out: Path, timing: str, overrides: list[str] | None = 
 
 def normal_priority(env: dict[str, str]) -> dict[str, str]:
     """
-    ``env`` with normal priority (``ETHD_RT_PRIORITY=0``): the environment of a node in its own
-    process beside the composed one.
+    ``env`` with normal priority: the environment of a node in its own process.
 
-    In the composed real-time graph a node of its own runs at normal priority: a third
-    SCHED_FIFO process on two cores starves the others' DDS threads. ``0`` also overrides the
-    node's own default (the sensing nodes ask for SCHED_FIFO 10 in real time).
+    ``ETHD_RT_PRIORITY=0``: in the composed real-time graph a node of its own runs at normal
+    priority (a third SCHED_FIFO process on two cores starves the others' DDS threads); ``0``
+    also overrides the node's own default (the sensing nodes ask for SCHED_FIFO 10).
     """
     return {**env, PRIORITY_ENV: '0'}
 
