@@ -122,9 +122,10 @@ def test_every_deployment_names_a_process_the_graph_starts_and_its_priority():
         started = (['composed', *dep.own] if how == 'composed' else [e for _, e in GRAPH])
         assert dep.target in started, name
     fifo = {PRIORITY_ENV: '20', 'X': '1'}
-    assert PRIORITY_ENV not in restart_env(DEPLOYMENTS['estimator-apart'], fifo)
+    # a node of its own: normal priority, over the environment and the node's own default
+    assert restart_env(DEPLOYMENTS['estimator-apart'], fifo) == {PRIORITY_ENV: '0', 'X': '1'}
     assert restart_env(DEPLOYMENTS['composed'], fifo) == fifo  # the loop's process: FIFO again
-    # as ros2 run starts it: no priority set, the sim and the controller ask for FIFO themselves
+    # as ros2 run starts it: no priority set, every node asks for its own (FIFO 20 or 10)
     assert DEPLOYMENTS['separate'].config.priority is None
 
 
