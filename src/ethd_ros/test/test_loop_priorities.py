@@ -17,6 +17,7 @@ import time
 
 import pytest
 
+from ethd_bringup.process import find_executable
 from ethd_ros.node_main import LOOP_PRIORITY, PRIORITY_ENV, SENSING_PRIORITY
 
 EXPECTED = [('ethd_sim', 'sim', LOOP_PRIORITY), ('ethd_controller', 'controller', LOOP_PRIORITY),
@@ -27,22 +28,14 @@ EXPECTED = [('ethd_sim', 'sim', LOOP_PRIORITY), ('ethd_controller', 'controller'
 UP_S = 60.0
 
 
-def _executable(pkg: str, exe: str) -> str:
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        path = Path(prefix) / 'lib' / pkg / exe
-        if path.is_file():
-            return str(path)
-    pytest.skip(f'{pkg} {exe} is not installed (run make setup)')
-
-
 def _start_up_log(pkg: str, exe: str, timing: str, tmp_path: Path) -> str:
     """The node's log until it is up, then SIGINT."""
+    # the test process's own domain (conftest.py), no priority from outside
     env = {k: v for k, v in os.environ.items() if k != PRIORITY_ENV}
-    env.update(ROS_DOMAIN_ID=os.environ.get('ETHD_TEST_DOMAIN', '61'),
-               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     log = tmp_path / f'{exe}.{timing}.log'
     with open(log, 'w') as f:
-        proc = subprocess.Popen([_executable(pkg, exe), '--ros-args', '-p', f'timing:={timing}'],
+        proc = subprocess.Popen([str(find_executable(pkg, exe)), '--ros-args', '-p',
+                                 f'timing:={timing}'],
                                 stdout=f, stderr=subprocess.STDOUT, env=env)
     try:
         end = time.monotonic() + UP_S
