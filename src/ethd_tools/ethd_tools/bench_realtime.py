@@ -55,8 +55,8 @@ class Config:
         """One line."""
         return (f'{self.deployment}, {self.executor} executor'
                 + (f', SCHED_FIFO {self.priority}' if self.priority else
-                   ', normal priority' if self.priority == 0 else ', SCHED_FIFO for sim and '
-                   'controller (their default)')
+                   ', normal priority' if self.priority == 0 else ', SCHED_FIFO as the nodes '
+                   'ask (sim, controller 20; sensing 10)')
                 + ('' if self.local_bus or self.deployment != 'composed' else ', no local bus')
                 + (f', recorder nice {self.recorder_nice}' if self.recorder_nice else ''))
 
@@ -65,8 +65,8 @@ class Config:
 BASELINE = Config('baseline', 'separate', executor='single', priority=0)
 #: What ``ethd up --realtime`` does on this machine (2 cores: composed).
 CANDIDATE = Config('candidate', 'composed', priority=20, recorder_nice=5)
-#: The five nodes as ``ros2 run`` starts them: a process each (the sim and the controller ask
-#: for SCHED_FIFO themselves in real time).
+#: The five nodes as ``ros2 run`` starts them: a process each (each asks for its SCHED_FIFO
+#: priority itself in real time: the sim and the controller 20, the sensing chain 10).
 SEPARATE = Config('separate', 'separate')
 #: One lever at a time, from the baseline to the candidate (``ethd bench --realtime --levers``).
 LEVERS = (

@@ -11,8 +11,8 @@ The graph is one of :data:`DEPLOYMENTS` (``ethd soak --faults --deployment NAME`
 - ``composed``: the candidate as ``ethd up --realtime`` runs it on 2 cores, the four nodes in
   one process: the estimator faults hit that process, the controller with it (the drive's
   watchdog, the sim's ``torque_timeout``, is then what zeroes the torque);
-- ``separate``: a process per node, normal priority, recorder at nice 5 (as ``ros2 run``
-  starts them; on 2 cores it does not hold the loop, see the known limits).
+- ``separate``: a process per node, each at the priority it asks for, recorder at nice 5 (as
+  ``ros2 run`` starts them).
 
 The scenario is ``fig12_smooth`` looped (the finger approaches the wall, presses, leaves,
 every 4.5 s). Every :data:`CYCLE` s the faults of :data:`FAULTS` come in turn:
