@@ -109,6 +109,14 @@ JUMP_HOLD = 0.05
 #: s of zero torque in a row after which control resumes through the torque ramp: the device
 #: may have drifted by then (a tick or two of a refused input cannot move it noticeably)
 RESUME_RAMP_AFTER = 0.01
+#: m/s, how fast a virtual surface re-anchored at resumption returns to where it is. After a
+#: zero-torque spell (RESUME_RAMP_AFTER or longer) the operator may have pushed the ring deep
+#: into a virtual wall; its whole force on that depth, even ramped in and held to
+#: ``force_limit``, drives the ring back out against the finger (measured in the fault soak:
+#: 20 mm in, 17-21 N of F_e asked, 11 N on the finger). Instead the surfaces move to the
+#: deepest avatar's periphery and return at this speed: F_e grows at K_e x this (20 N/s with
+#: the paper's K_e), a wall pushing back slowly, as a god-object does.
+REANCHOR_SPEED = 0.02
 STATUS_WORDS = {STATUS_STALE: 'stale input', STATUS_INVALID: 'invalid input',
                 STATUS_TIMING: 'a timing fallback'}
 #: s, how far in the future an input's stamp may be (clock skew between processes); beyond it
@@ -386,6 +394,7 @@ class Controller:
         self._jump_until = -math.inf
         self._jump_reason = ''
         self._zero_ticks = 0  # zero-torque ticks in a row before it
+        self._anchor = 0.0  # m, how far the surfaces stand off since a resumption (>= 0)
 
     def _delay_bound(self, p: ControllerParams) -> float:
         return p.timing_margin * loop_delay_bound(p.k_t, p.b_t, p.k_e, p.b_e, self._inertias,
@@ -535,8 +544,9 @@ class Controller:
                 verdict = self._guard.restart_ramp(
                     verdict, f'zero torque ({STATUS_WORDS.get(self._resume, self._resume)})')
             self._resume, self._zero_ticks = None, 0
+        reason = '; '.join(r for r in (verdict.reason, out.reason) if r)
         if verdict.scale >= 1.0:
-            return out._replace(reason=verdict.reason) if verdict.reason else out
+            return out._replace(reason=reason) if reason != out.reason else out
         if verdict.scale <= 0.0:
             self._resume = STATUS_TIMING  # the torque ramps back in when control resumes
             self._zero_ticks += 1
@@ -545,7 +555,7 @@ class Controller:
         return out._replace(torque=(k * out.torque[0], k * out.torque[1]),
                             tracking_force=(k * out.tracking_force[0], k * out.tracking_force[1]),
                             env_force=(k * out.env_force[0], k * out.env_force[1]),
-                            reason=verdict.reason)
+                            reason=reason)
 
     def _pose_fault(self, ring: tuple[float, float], stamp: float) -> str:
         """
@@ -658,6 +668,7 @@ class Controller:
         # NaN or +inf distances mean "no object": free space (-inf was refused above).
         d_fc = inp.d_finger_center if math.isfinite(inp.d_finger_center) else math.inf
         d_rc = inp.d_ring_center if math.isfinite(inp.d_ring_center) else math.inf
+        d_fc, d_rc, anchored = self._reanchored(d_fc, d_rc, p)
         # the law-specific part: tracking gain, Delta X, F_e, reported distances and gains
         v_r = self._ring_velocity(inp.q, inp.dq, jac)
         rs = self._update_radius(inp) if p.finger_radius_source == 'estimated' \
@@ -704,11 +715,37 @@ class Controller:
         if ps.verdict == VERDICT_INVALID:
             self._observer.reset()
         f_t = laws.transpose_solve(jac, tau_t)
-        return ControlOutput(tau, STATUS_OK, '', p.mode, dec.beta, dec.switch_gain,
+        why = '' if anchored <= 0.0 else (
+            f'surfaces re-anchored {anchored * 1e3:.1f} mm after zero torque, returning at '
+            f'{REANCHOR_SPEED * 1e3:g} mm/s')
+        return ControlOutput(tau, STATUS_OK, why, p.mode, dec.beta, dec.switch_gain,
                              dec.d_finger, dec.d_ring, dx, f_t, fe, ring, inp.finger, tau != raw,
                              self._guard.delay, self._guard.bound, r_f, rs.estimate,
                              rs.confidence, rs.weight, rs.reason, ps.power, ps.energy,
                              ps.verdict, ps.damping, ps.reason)
+
+    def _reanchored(self, d_fc: float, d_rc: float, p: ControllerParams
+                    ) -> tuple[float, float, float]:
+        """
+        The centre distances with the surfaces re-anchored after a zero-torque spell.
+
+        On the first ticks after zero torque for RESUME_RAMP_AFTER or longer (and while such a
+        spell lasts), the surfaces stand off by the depth the wall's avatar (the ring's for a law
+        with ``wall_on_ring``, else the finger's) has sunk into them, so that F_e starts from
+        zero; each OK tick after, the stand-off shrinks by REANCHOR_SPEED x dt. Nothing changes
+        while the avatar is outside every surface.
+
+        :return: the distances the law uses, and the stand-off (m, 0: none).
+        """
+        if self._resume is not None and self._zero_ticks * p.dt >= RESUME_RAMP_AFTER:
+            depth = (p.ring_radius - d_rc if type(self._law).wall_on_ring
+                     else self._rf_used() - d_fc)
+            if math.isfinite(depth):
+                self._anchor = max(self._anchor, depth, 0.0)
+        elif self._anchor > 0.0:
+            self._anchor = max(0.0, self._anchor - REANCHOR_SPEED * p.dt)
+        a = self._anchor
+        return (d_fc + a, d_rc + a, a) if a > 0.0 else (d_fc, d_rc, 0.0)
 
     def _update_radius(self, inp: ControlInputs) -> RadiusState:
         """The radius estimate of this tick (frozen while the law rendered a force)."""

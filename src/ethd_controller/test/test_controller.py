@@ -284,3 +284,37 @@ def test_difference_derivative_reseeds_after_a_refused_tick():
 def test_derivative_parameters_validated(change):
     with pytest.raises(ConfigError, match='derivative'):
         ControllerParams(**change).validated()
+
+
+def test_wall_re_anchored_after_zero_torque_comes_back_at_a_bounded_speed():
+    """Pushed 20 mm into the wall while the torque was zero: F_e starts from 0, not 20 N."""
+    from ethd_controller.controller import REANCHOR_SPEED
+    c = Controller(ControllerParams(mode='smooth'))
+    deep = inputs(0.024, 0.023)  # the ring avatar's periphery 20 mm into the wall at 15 mm
+    k_e = 1000.0
+    assert c.step(deep).env_force[0] == pytest.approx(-20.0, rel=1e-6)  # no spell: all of it
+    stale = deep._replace(finger_age=0.5)
+    assert all(c.step(stale).torque == (0.0, 0.0) for _ in range(20))  # 20 ms of zero torque
+    outs = [c.step(deep) for _ in range(1300)]
+    assert outs[0].status == STATUS_OK and abs(outs[0].env_force[0]) < 1e-9
+    assert 'surfaces re-anchored 20.0 mm after zero torque' in outs[0].reason
+    for n in (200, 500, 900):  # past the 0.1 s torque ramp: F_e = K_e x the depth regained
+        assert abs(outs[n].env_force[0]) == pytest.approx(k_e * REANCHOR_SPEED * n * 1e-3,
+                                                          abs=0.05)
+    assert outs[-1].env_force[0] == pytest.approx(-20.0, rel=1e-6) and outs[-1].reason == ''
+
+
+def test_no_re_anchoring_outside_the_wall_or_after_a_blip():
+    c = Controller(ControllerParams(mode='switch'))
+    free = inputs(-0.03, -0.03)
+    c.step(free)
+    for _ in range(20):
+        c.step(free._replace(finger_age=0.5))
+    assert 're-anchored' not in c.step(free).reason  # in free space: nothing to re-anchor
+    c = Controller(ControllerParams(mode='switch'))
+    pressed = inputs(0.009, 0.0045)  # the finger's avatar 1.5 mm into the wall
+    full = c.step(pressed).env_force[0]
+    assert full == pytest.approx(-1.5, rel=1e-6)
+    c.step(pressed._replace(finger_age=0.5))  # one refused tick: the device cannot have moved
+    out = c.step(pressed)
+    assert out.env_force[0] == pytest.approx(full) and 're-anchored' not in out.reason
