@@ -66,7 +66,10 @@ def test_two_runs_started_a_second_apart(tmp_path):
     # the usual outcome: the second sees the first's claim and refuses, nothing written
     if codes[0] == 0:
         assert codes[1] == 2, texts
-        assert 'claim of pid' in texts[1] or 'node /ethd_' in texts[1], texts
+        # what it saw first: the claim, a node, or a publisher of the graph's topics (endpoint
+        # discovery can come before the nodes' names and the claim on a slow machine)
+        seen = ('claim of pid', 'node /ethd_', 'publisher on /')
+        assert any(s in texts[1] for s in seen), texts
         assert not (runs[1][1] / 'fig12_smooth').exists()
 
 
