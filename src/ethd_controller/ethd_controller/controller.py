@@ -473,6 +473,10 @@ class Controller:
                              self._guard.delay, self._guard.bound, self._rf_used(),
                              rs.estimate, rs.confidence, rs.weight, rs.reason, nan, 0.0)
 
+    def _after_long_spell(self) -> bool:
+        """Whether the ticks before gave zero torque for RESUME_RAMP_AFTER s or longer."""
+        return self._zero_ticks * self.params.dt >= RESUME_RAMP_AFTER
+
     def _rf_used(self) -> float:
         p = self.params
         return self._radius_state.used if p.finger_radius_source == 'estimated' \
@@ -540,7 +544,7 @@ class Controller:
             self._zero_ticks += 1
             return out
         if self._resume is not None:  # the first OK tick after zero torque
-            if self._zero_ticks * self.params.dt >= RESUME_RAMP_AFTER:  # ramp in, no jump
+            if self._after_long_spell():  # ramp in, no jump
                 verdict = self._guard.restart_ramp(
                     verdict, f'zero torque ({STATUS_WORDS.get(self._resume, self._resume)})')
             self._resume, self._zero_ticks = None, 0
@@ -668,7 +672,6 @@ class Controller:
         # NaN or +inf distances mean "no object": free space (-inf was refused above).
         d_fc = inp.d_finger_center if math.isfinite(inp.d_finger_center) else math.inf
         d_rc = inp.d_ring_center if math.isfinite(inp.d_ring_center) else math.inf
-        d_fc, d_rc, anchored = self._reanchored(d_fc, d_rc, p)
         # the law-specific part: tracking gain, Delta X, F_e, reported distances and gains
         v_r = self._ring_velocity(inp.q, inp.dq, jac)
         rs = self._update_radius(inp) if p.finger_radius_source == 'estimated' \
@@ -681,6 +684,7 @@ class Controller:
             a = p.dt / (p.dt + 1.0 / (2.0 * math.pi * p.derivative_filter_hz))
             v_f = (prev[3][0] + a * ((inp.finger[0] - prev[1][0]) / p.dt - prev[3][0]),
                    prev[3][1] + a * ((inp.finger[1] - prev[1][1]) / p.dt - prev[3][1]))
+        d_fc, d_rc, anchored = self._reanchored(d_fc, d_rc, r_f, p)
         dec = self._law.compute(p, LawInputs(ring, v_r, inp.finger, v_f, d_fc,
                                              inp.n_finger, d_rc, inp.n_ring, r_f))
         gain, dx, fe = dec.gain, dec.delta_x, dec.env_force
@@ -724,7 +728,7 @@ class Controller:
                              rs.confidence, rs.weight, rs.reason, ps.power, ps.energy,
                              ps.verdict, ps.damping, ps.reason)
 
-    def _reanchored(self, d_fc: float, d_rc: float, p: ControllerParams
+    def _reanchored(self, d_fc: float, d_rc: float, r_f: float, p: ControllerParams
                     ) -> tuple[float, float, float]:
         """
         The centre distances with the surfaces re-anchored after a zero-torque spell.
@@ -735,11 +739,11 @@ class Controller:
         zero; each OK tick after, the stand-off shrinks by REANCHOR_SPEED x dt. Nothing changes
         while the avatar is outside every surface.
 
+        :param r_f: m, the finger radius the law uses this tick.
         :return: the distances the law uses, and the stand-off (m, 0: none).
         """
-        if self._resume is not None and self._zero_ticks * p.dt >= RESUME_RAMP_AFTER:
-            depth = (p.ring_radius - d_rc if type(self._law).wall_on_ring
-                     else self._rf_used() - d_fc)
+        if self._resume is not None and self._after_long_spell():
+            depth = p.ring_radius - d_rc if type(self._law).wall_on_ring else r_f - d_fc
             if math.isfinite(depth):
                 self._anchor = max(self._anchor, depth, 0.0)
         elif self._anchor > 0.0:

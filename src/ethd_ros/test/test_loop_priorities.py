@@ -62,8 +62,9 @@ def test_real_time_nodes_ask_for_their_priority(pkg, exe, priority, tmp_path):
     assert f'scheduling: SCHED_FIFO priority {priority} ' in text, text
 
 
-@pytest.mark.parametrize('pkg,exe', [e[:2] for e in EXPECTED[1:3]], ids=['controller',
-                                                                          'ring_driver'])
+@pytest.mark.parametrize('pkg,exe', [('ethd_controller', 'controller'),
+                                     ('ethd_ring_driver', 'ring_driver')],
+                         ids=['controller', 'ring_driver'])
 def test_lockstep_nodes_ask_for_none(pkg, exe, tmp_path):
     text = _start_up_log(pkg, exe, 'lockstep', tmp_path)
     assert 'timing lockstep' in text, text
